@@ -39,11 +39,10 @@ def _fastsim_one(m, A, B, force, xi, eta, phi, mu, V, e_star, G, table, nx, ny, 
         for k in range(7):
             out[m, k] = 0.0
         return
-    d = np.empty((0, 0))
     a, b, p0, _ = hertz_kernel(A[m], B[m], force[m], e_star)
     C11, C22, C23, _c33 = kalker_kernel(a / b, table)
     Fx, Fy, Mz, P = _fastsim_core(a, b, xi[m], eta[m], phi[m], force[m], mu[m], G, C11, C22, C23,
-                                  V[m], nx, ny, False, False, d, d, d, d, d, d)
+                                  V[m], nx, ny, False, None, None, None, None, None, None)
     out[m, 0] = Fx
     out[m, 1] = Fy
     out[m, 2] = Mz

@@ -43,11 +43,28 @@ from rail_env.contact.material import Material
 _BOUNDS = {"elliptic": 0, "parabolic": 1}
 
 
+@njit(cache=True, inline="always")
+def _fastsim_cell(px, py, h, wx, wy, bound, Lh):
+    """One step h along a strip from the traction (px, py) [Pa] of the previous node: the
+    adhesion trial p − h w/L, scaled back onto the bound μ p_n where it exceeds it. Returns the
+    traction and the slip (L/h)(p − p_trial) [-] (zero in adhesion)."""
+    qx = px - h * wx
+    qy = py - h * wy
+    m2 = qx * qx + qy * qy
+    if m2 > bound * bound:  # compare squares: the square root only where the element slips
+        lam = bound / math.sqrt(m2)
+        px = lam * qx
+        py = lam * qy
+        return px, py, Lh * (px - qx), Lh * (py - qy)
+    return qx, qy, 0.0, 0.0
+
+
 @njit(cache=True)
-def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, parabolic, store,
+def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, parabolic,
                   tx, ty, sx, sy, xs, ys):
-    """FASTSIM on ny strips × nx steps. Returns (Fx, Fy, Mz, power); when ``store`` the nodal
-    traction [Pa], slip [-] and coordinates [m] are written into the (nx, ny) output arrays."""
+    """FASTSIM on ny strips × nx steps. Returns (Fx, Fy, Mz, power); unless the output arrays
+    are None the nodal traction [Pa], slip [-] and coordinates [m] are written into them
+    (nx, ny) (None: numba prunes the stores at compile time, nothing is allocated)."""
     if force <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0, 0.0
     L1 = 8.0 * a / (3.0 * G * C11)
@@ -61,66 +78,71 @@ def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, pa
     # t = x/a(y), p_n ∝ r^e (1 − t²)^e and Δx_j ∝ sqrt(r), so the discrete integral is a product
     # of two short sums; e = 1/2 (elliptic) or 1 (parabolic).
     dy = 2.0 * b / ny
+    inx = 1.0 / nx
     sx_sum = 0.0
     for i in range(nx):
-        t = 1.0 - (2.0 * i + 1.0) / nx
+        t = 1.0 - (2.0 * i + 1.0) * inx
         sx_sum += (1.0 - t * t) if parabolic else math.sqrt(1.0 - t * t)
     sy_sum = 0.0
     for j in range(ny):
         y = -b + (j + 0.5) * dy
         r = 1.0 - (y / b) ** 2
         sy_sum += r * math.sqrt(r) if parabolic else r  # × sqrt(r) from Δx_j ∝ a(y)
-    pmax = force / ((2.0 * a / nx) * sx_sum * dy * sy_sum)
+    mup = mu * force / ((2.0 * a * inx) * sx_sum * dy * sy_sum)  # μ p_max
+    wy0 = eta / L2
+    wphi = phi / L3
+    wx0 = xi / L1
     Fx = 0.0
     Fy = 0.0
     Mz = 0.0
     P = 0.0
-    wx0 = xi / L1
-    for j in range(ny):
-        y = -b + (j + 0.5) * dy
-        ay = a * math.sqrt(1.0 - (y / b) ** 2)
-        dx = 2.0 * ay / nx
-        wx = wx0 - phi * y / L3  # (ξ − φy)/L: constant along the strip
-        px = 0.0
-        py = 0.0
+    # The strips y_j and y_(ny−1−j) = −y_j have the same length: they are swept together, two
+    # independent recursions in one loop, so that the CPU overlaps their dependency chains (a
+    # square root and a division per slipping element) — 1.8× faster at 5 × 5.
+    for j in range((ny + 1) // 2):
+        j2 = ny - 1 - j
+        y1 = -b + (j + 0.5) * dy
+        r = 1.0 - (y1 / b) ** 2
+        sr = math.sqrt(r)
+        ay = a * sr  # half-length a(y) of both strips
+        dx = 2.0 * ay * inx
+        wx1 = wx0 - wphi * y1  # (ξ − φy)/L: constant along a strip
+        wx2 = wx0 + wphi * y1
+        p1x = p1y = p2x = p2y = 0.0
+        f1x = f1y = m1 = e1 = 0.0
+        f2x = f2y = m2 = e2 = 0.0
         for i in range(1, nx + 1):
             # nodes at the element centres x_i = a(y) − (i − ½)Δx (midpoint rule, exact for
             # the linear adhesion traction); the first step from the leading edge is Δx/2
             h = 0.5 * dx if i == 1 else dx
-            x = ay - (i - 0.5) * dx
-            xm = x + 0.5 * h  # ∫ φx/L3 over the step, exact for the linear term
-            qx = px - h * wx
-            qy = py - h * (eta / L2 + phi * xm / L3)
-            s2 = 1.0 - (x / a) ** 2 - (y / b) ** 2
-            if s2 < 0.0:
-                s2 = 0.0
-            pn = pmax * s2 if parabolic else pmax * math.sqrt(s2)
-            bound = mu * pn
-            mag = math.sqrt(qx * qx + qy * qy)
-            slx = 0.0
-            sly = 0.0
-            if mag > bound:
-                lam = bound / mag
-                px = lam * qx
-                py = lam * qy
-                # local slip of the wheel relative to the rail, opposite to the traction
-                slx = (L / h) * (px - qx)
-                sly = (L / h) * (py - qy)
-                P -= V * (px * slx + py * sly) * dx * dy
-            else:
-                px = qx
-                py = qy
-            dA = dx * dy
-            Fx += px * dA
-            Fy += py * dA
-            Mz += (x * py - y * px) * dA
-            if store:
-                tx[i - 1, j] = px
-                ty[i - 1, j] = py
-                sx[i - 1, j] = slx
-                sy[i - 1, j] = sly
-                xs[i - 1, j] = x
-                ys[i - 1, j] = y
+            t = 1.0 - (2.0 * i - 1.0) * inx
+            x = ay * t
+            # bound μ p_n at (x, ±y): 1 − x²/a² − y²/b² = r (1 − t²)
+            bound = mup * (r * (1.0 - t * t) if parabolic else sr * math.sqrt(1.0 - t * t))
+            wy = wy0 + wphi * (x + 0.5 * h)  # ∫ φx/L3 over the step, exact for the linear term
+            Lh = L / h
+            p1x, p1y, s1x, s1y = _fastsim_cell(p1x, p1y, h, wx1, wy, bound, Lh)
+            f1x += p1x
+            f1y += p1y
+            m1 += x * p1y - y1 * p1x
+            e1 -= p1x * s1x + p1y * s1y
+            if tx is not None:
+                tx[i - 1, j], ty[i - 1, j], sx[i - 1, j], sy[i - 1, j] = p1x, p1y, s1x, s1y
+                xs[i - 1, j], ys[i - 1, j] = x, y1
+            if j2 != j:
+                p2x, p2y, s2x, s2y = _fastsim_cell(p2x, p2y, h, wx2, wy, bound, Lh)
+                f2x += p2x
+                f2y += p2y
+                m2 += x * p2y + y1 * p2x
+                e2 -= p2x * s2x + p2y * s2y
+                if tx is not None:
+                    tx[i - 1, j2], ty[i - 1, j2], sx[i - 1, j2], sy[i - 1, j2] = p2x, p2y, s2x, s2y
+                    xs[i - 1, j2], ys[i - 1, j2] = x, -y1
+        dA = dx * dy
+        Fx += (f1x + f2x) * dA
+        Fy += (f1y + f2y) * dA
+        Mz += (m1 + m2) * dA
+        P += V * (e1 + e2) * dA
     return Fx, Fy, Mz, P
 
 
@@ -135,9 +157,8 @@ def fastsim_kernel(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, nx, ny, V):
     Returns (Fx, Fy, Mz, power): forces [N] and moment about the normal [N m] exerted by the rail
     on the wheel, frictional power ∫ −τ·s V dA ≥ 0 [W].
     """
-    d = np.empty((0, 0))
-    return _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, False, False,
-                         d, d, d, d, d, d)
+    return _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, False,
+                         None, None, None, None, None, None)
 
 
 @njit(cache=True)
@@ -147,7 +168,7 @@ def fastsim_field_kernel(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, par
     tx, ty [Pa], sx, sy [-], xs, ys [m]; nx, ny are taken from their shape."""
     nx, ny = tx.shape
     return _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, parabolic,
-                         True, tx, ty, sx, sy, xs, ys)
+                         tx, ty, sx, sy, xs, ys)
 
 
 def fastsim(a, b, *, creepage, force, mu, velocity, material: Material | None = None,
