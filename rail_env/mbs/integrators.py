@@ -86,7 +86,7 @@ def _acc_power(wheel, h, e):
             e[i, j] += h * wheel[i, j, O_P]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, branch_out,
                  stroke_out, force_out, acc_out, power_out):
     """Advance one coach; flags = [derailed, diverged, reason] (int64 (3,)). Returns nothing."""

@@ -191,8 +191,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     vehicle: "coach" (paper Fig. 1) or "wheelset" (one free wheelset, ``axle_load`` [N]);
     contact: "fast" or "detailed"; creep: fast creep law "hybrid" (Polach on the tread, FASTSIM
     on the flange; `forces.creep`), "polach" or "fastsim"; fastsim_grid: FASTSIM's (nx, ny)
-    (default (10, 10) for "fastsim", (5, 5) for the flange patches of "hybrid": measured on the
-    hunting comparison, 5 × 5 is as close to the detailed solver as 10 × 10);
+    (default (10, 10) for "fastsim", (4, 4) for the flange patches of "hybrid": measured on the
+    hunting comparison against the detailed solver, Σ|T| and power ratios 0.97 / 1.02 with 4 × 4,
+    0.98 / 1.07 with 5 × 5 at dt = 1 ms — as close as 10 × 10, at two thirds of 5 × 5's cost);
     action_mode: "none", "yaw_damper", "semi_active", "suspension" (issue #5);
     geometry: a ``rail_env.contact.BranchTable`` (default: S1002 on UIC60 1:40), or "synthetic"
     for the analytic coned-tread table of `wheel_rail.synthetic_table`;
@@ -225,6 +226,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
         raise ValueError("action_mode: 'semi_active' needs yaw dampers (parameters.yaw_dampers=True)")
 
     table, u0, du, geo = _contact_table(geometry, p, material)
+    # branches that never exist (the BranchTable allots a fixed number per wheel) cost a scan at
+    # every right-hand side: drop them
+    table = np.ascontiguousarray(table[:, np.any(table[..., F_VALID] > 0.5, axis=0)])
     kind = np.array([b.kind for b in topo.bodies], dtype=np.int64)
     ndof = np.array([b.n_dof for b in topo.bodies], dtype=np.int64)
     dof = np.concatenate([[0], np.cumsum(ndof)[:-1]]).astype(np.int64)
@@ -266,7 +270,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
         bound[d + 4] = np.inf  # spin angle grows
         bound[n_q + d + 4] = 1e4
     if fastsim_grid is None:
-        fastsim_grid = (5, 5) if creep == "hybrid" else (10, 10)
+        fastsim_grid = (4, 4) if creep == "hybrid" else (10, 10)
     nx, ny = fastsim_grid
     mu = p.friction_coefficient
     # Nadal's limit for the steepest flange angle of the table (EN 14363 uses 0.8 in service;

@@ -107,11 +107,13 @@ def _branch_gap(tab, n_u, u0, du, u, phl, psl, zrel, k):
 
 @njit(cache=True, inline="always")
 def _law(tab, i1, w1, k, dv):
-    """(δ_v/δ₁)^e, the factor of the calibrated normal law on Hertz' K_v δ_v^1.5, and e."""
+    """((δ_v/δ₁)^e, (δ_v/δ₁)^(e/3), e): the factor of the calibrated normal law on Hertz'
+    K_v δ_v^1.5, its cube root (for N^(1/3)), and e — one logarithm for both."""
     e = _f(tab, i1, w1, k, X_EXP)
     if e == 0.0:
-        return 1.0, 0.0
-    return math.exp(e * math.log(dv / _f(tab, i1, w1, k, X_D1))), e
+        return 1.0, 1.0, 0.0
+    lg = e * math.log(dv / _f(tab, i1, w1, k, X_D1))
+    return math.exp(lg), math.exp(lg * (1.0 / 3.0)), e
 
 
 @njit(cache=True, inline="always")
@@ -223,12 +225,10 @@ def wheel_rail_forces(A, q, v, V, Q, out, branch_out, scr):
                 ca = _f(tab, i1, w1, k, X_COS)
                 sa = _f(tab, i1, w1, k, X_SIN)
                 sdv = math.sqrt(dv)
-                tl, el = _law(tab, i1, w1, k, dv)
+                tl, tl3, el = _law(tab, i1, w1, k, dv)
                 Nv = _f(tab, i1, w1, k, X_KV) * dv * sdv * tl
                 N = Nv / ca
-                n13 = _f(tab, i1, w1, k, X_N13) * sdv
-                if el != 0.0:
-                    n13 *= tl ** (1.0 / 3.0)
+                n13 = _f(tab, i1, w1, k, X_N13) * sdv * tl3
                 a = _f(tab, i1, w1, k, X_A1) * n13
                 b = _f(tab, i1, w1, k, X_B1) * n13
                 p0 = _f(tab, i1, w1, k, X_P1) * n13
@@ -323,7 +323,7 @@ def wheel_rail_energy(A, q):
             for k in range(nb):
                 if b[k, 0] < 0.0 and not _merged(b, k, A.wr_merge):
                     ok, i1, w1, gap = _branch_gap(tab, n_u, A.wr_u0, A.wr_du, u, phl, psl, zrel, k)
-                    tl, el = _law(tab, i1, w1, k, -gap)
+                    tl, _, el = _law(tab, i1, w1, k, -gap)
                     e += _f(tab, i1, w1, k, X_KV) * (-gap) ** 2.5 * tl / (2.5 + el)
     return e
 
