@@ -86,6 +86,8 @@ def _acc_power(wheel, h, e):
             e[i, j] += h * wheel[i, j, O_P]
 
 
+# error_model="numpy": a division by zero gives inf/nan, which the divergence check below turns
+# into a flagged member, instead of a ZeroDivisionError that would stop the whole batch
 @njit(cache=True, error_model="numpy")
 def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, branch_out,
                  stroke_out, force_out, acc_out, power_out):
@@ -103,7 +105,8 @@ def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, br
     n_fr0 = 2 * A.n_q + A.n_yd
     done = 0
     for s in range(n_sub):
-        V = speed[0]
+        # creepages divide by V: a member at (or set to) standstill runs at V_MIN
+        V = max(speed[0], V_MIN)
         Vd = rate[0]
         if V + Vd * dt < V_MIN:
             Vd = 0.0
@@ -146,7 +149,7 @@ def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, br
                         flags[0] = 1
                         flags[2] = 4
     # outputs at the end state
-    rhs(A, y, speed[0], rate[0], u, k1, w)
+    rhs(A, y, max(speed[0], V_MIN), rate[0], u, k1, w)
     wheel_out[:] = w[1]
     branch_out[:] = w[2]
     stroke_out[:] = w[3]

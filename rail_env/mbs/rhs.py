@@ -39,7 +39,7 @@ def gyroscopic(A, v, Q):
         Q[d + 5] -= h * v[d + 3]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(A, y, V, Vdot, u, ydot, w):
     """ẏ into ``ydot`` for the state ``y`` (n_y,), speed V [m/s] and its rate Vdot [m/s²],
     actuator commands u (n_act,); w: scratch tuple (`_work`) that also returns the element

@@ -36,6 +36,9 @@ CREEP_LAWS = {"polach": 0, "fastsim": 1, "hybrid": 2}
 HYBRID_ANGLES = (0.15, 0.25)
 _SIN_LO = math.sin(HYBRID_ANGLES[0])
 _SIN_HI = math.sin(HYBRID_ANGLES[1])
+_INV_PI = 1.0 / math.pi
+_THIRD = 1.0 / 3.0
+_SIXTH = 1.0 / 6.0
 
 
 @njit(cache=True)
@@ -54,26 +57,29 @@ def polach(a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, k=0.0):
     Fx = 0.0
     Fy = 0.0
     ratio = 1.0
+    # (reciprocals taken once: this runs for every tread patch at every right-hand side)
+    inv_s = 1.0 / s if s > 0.0 else 0.0
+    inv_muN = 1.0 / muN
     if s > 0.0:
-        cx = xi / s
-        cy = eta / s
+        cx = xi * inv_s
+        cy = eta * inv_s
         cjj = math.sqrt((C11 * cx) ** 2 + (C22 * cy) ** 2)
-        eps = math.pi * G * a * b * cjj * s / (4.0 * muN)
-        F = 2.0 * muN / math.pi * (eps / (1.0 + eps * eps) + math.atan(eps))
         lin = G * a * b * cjj * s
+        eps = 0.25 * math.pi * lin * inv_muN
+        F = 2.0 * muN * _INV_PI * (eps / (1.0 + eps * eps) + math.atan(eps))
         ratio = F / lin if lin > 0.0 else 1.0
         Fx = -F * cx
         Fy = -F * cy
     if phi != 0.0 and s > 0.0:
         if k <= 0.0:
             k = 1.0 + 6.3 * (1.0 - math.exp(-a / b))
-        eps_m = 8.0 / 3.0 * G * b * c * C23 * s / (muN * k)
+        eps_m = 8.0 / 3.0 * G * b * c * C23 * s * inv_muN / k
         e2 = eps_m * eps_m
         d = (e2 - 1.0) / (e2 + 1.0)
         one_d2 = max(1.0 - d * d, 0.0)
-        K_M = abs(eps_m) * (d ** 3 / 3.0 - d * d / 2.0 + 1.0 / 6.0) - math.sqrt(one_d2 ** 3) / 3.0
+        K_M = abs(eps_m) * (d * d * d * _THIRD - 0.5 * d * d + _SIXTH) - math.sqrt(one_d2 * one_d2 * one_d2) * _THIRD
         # K_M < 0; small-creep limit gives −G c³ C23 φ (Kalker)
-        Fy += 9.0 / 16.0 * a * muN * K_M * k * phi / s
+        Fy += 9.0 / 16.0 * a * muN * K_M * k * phi * inv_s
     Mz = (G * c ** 3 * C23 * eta - G * c ** 4 * C33 * phi) * min(ratio, 1.0)
     return Fx, Fy, Mz
 

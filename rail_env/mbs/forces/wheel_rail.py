@@ -55,6 +55,8 @@ from rail_env.mbs.forces.wheel_rail_table import (N_FAST_FIELDS, X_A1, X_B1, X_C
 # per-wheel outputs (n_ws, 2, N_OUT)
 O_FX, O_FY, O_FZ, O_P, O_N, O_YQ, O_PMAX, O_U, O_NCONTACT, O_XI, O_ETA, O_PHI, O_TX, O_TY, O_TZ = range(15)
 N_OUT = 15
+_SIXTH = 1.0 / 6.0
+_TWELFTH = 1.0 / 12.0
 
 
 @njit(cache=True, inline="always")
@@ -88,19 +90,20 @@ def _branch_gap(tab, n_u, u0, du, u, phl, psl, zrel, k):
     i0, w0 = _locate(n_u, u0, du, u)
     if not _ok(tab, i0, k):
         return False, 0, 0.0, INVALID_GAP
-    # sin Δφ, 1 − cos Δφ to 4th order (|Δφ| < 0.05: relative error < 1e-9)
+    # sin Δφ, 1 − cos Δφ to 4th order (|Δφ| < 0.05: relative error < 1e-9); products with the
+    # constants' reciprocals, not divisions (the compiler may not rewrite those itself)
     dph = phl - _f(tab, i0, w0, k, F_ROLL)
     d2 = dph * dph
-    sd = dph * (1.0 - d2 / 6.0)
-    cd1 = 0.5 * d2 * (1.0 - d2 / 12.0)
+    sd = dph * (1.0 - d2 * _SIXTH)
+    cd1 = 0.5 * d2 * (1.0 - d2 * _TWELFTH)
     up = u + sd * _f(tab, i0, w0, k, F_RADIUS) - cd1 * _f(tab, i0, w0, k, F_LEVER)
     i1, w1 = _locate(n_u, u0, du, up)
     if not _ok(tab, i1, k):
         return False, 0, 0.0, INVALID_GAP
     dph = phl - _f(tab, i1, w1, k, F_ROLL)
     d2 = dph * dph
-    gap = (_f(tab, i1, w1, k, F_GAP) + zrel + dph * (1.0 - d2 / 6.0) * _f(tab, i1, w1, k, F_LEVER)
-           + 0.5 * d2 * (1.0 - d2 / 12.0) * _f(tab, i1, w1, k, F_RADIUS)
+    gap = (_f(tab, i1, w1, k, F_GAP) + zrel + dph * (1.0 - d2 * _SIXTH) * _f(tab, i1, w1, k, F_LEVER)
+           + 0.5 * d2 * (1.0 - d2 * _TWELFTH) * _f(tab, i1, w1, k, F_RADIUS)
            + _f(tab, i1, w1, k, F_YAW2) * psl * psl)
     return True, i1, w1, gap
 
