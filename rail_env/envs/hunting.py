@@ -22,7 +22,8 @@ class HuntingEnv(gym.Env):
     lower the power dissipated by friction in the eight wheel–rail contacts (the driver of wear).
     The dynamics are those of ``rail_env.mbs`` (issue #4), with the fast contact model by default
     (precomputed S1002/UIC60 contact geometry and a fast creep law) or the detailed non-Hertzian
-    one; the explicit integrator sub-steps inside each control period (``model.dt``, 0.25 ms).
+    one; the explicit RK4 integrator sub-steps inside each control period (``model.dt``: 1 ms,
+    ten sub-steps per 10 ms action; ``model_options={"dt": 5e-4}`` gives rail_env.mbs's default).
 
     **How the passive configuration hunts.** The task coach is rail_env.mbs's passive hunting
     coach (``rail_env.mbs.parameters.passive_hunting_parameters()``): the reference coach
