@@ -1,0 +1,81 @@
+"""Files of a run directory, every one written atomically.
+
+A model, its VecNormalize statistics, ``config.json``, the evaluation report and the figures go
+through a temporary file in the target directory and an atomic rename (:func:`atomic_save`,
+:func:`atomic_write_text`, ``_savefig``), so an interrupted run never leaves a broken checkpoint
+or a truncated file behind; the renamed file gets ordinary permissions (``_publish``). Also the
+naming of the files beside a model (:func:`norm_path_of`, :func:`save_run`) and reading a run's
+``config.json`` back (:func:`read_config`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+
+def atomic_save(obj, path: Path) -> None:
+    """``obj.save(path)`` through a temporary file in the same directory and an atomic rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        obj.save(tmp)  # the temp name already ends in the suffix, so SB3 appends nothing
+        _publish(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same directory and an atomic
+    rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    _publish(tmp, path)
+
+
+def _savefig(fig, path: Path) -> Path:
+    """``fig.savefig(path)`` (120 dpi) through a temporary file in the same directory and an
+    atomic rename; returns ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    fig.savefig(tmp, dpi=120)
+    _publish(tmp, path)
+    return path
+
+
+def _publish(tmp: str, path: Path) -> None:
+    """Rename ``tmp`` onto ``path`` with ordinary file permissions (mkstemp makes them 0600)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    os.replace(tmp, path)
+
+
+def norm_path_of(model_path: Path) -> Path:
+    """The VecNormalize statistics saved beside a model: ``X.zip`` → ``X_vecnormalize.pkl``."""
+    return Path(str(model_path).removesuffix(".zip") + "_vecnormalize.pkl")
+
+
+def save_run(model, out: Path, name: str) -> tuple[Path, Path]:
+    """Save the model and its VecNormalize statistics atomically; returns both paths."""
+    model_path = Path(out) / f"{name}.zip"
+    atomic_save(model, model_path)
+    venv = model.get_vec_normalize_env()
+    if venv is not None:
+        atomic_save(venv, norm_path_of(model_path))
+    return model_path, norm_path_of(model_path)
+
+
+def read_config(run_dir: Path) -> dict:
+    """``config.json`` of a run directory (algo, env_kwargs, ...)."""
+    return json.loads((Path(run_dir) / "config.json").read_text())

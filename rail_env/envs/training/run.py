@@ -1,0 +1,59 @@
+"""One training run: :func:`train`, fresh or resumed from a checkpoint.
+
+Sets up the training and evaluation vector envs (VecNormalize: observation and reward scaling for
+training; the evaluation env only normalises observations, with statistics synced from training),
+the model (new, or loaded with its VecNormalize statistics, the step counter continuing), the SB3
+logger and the callbacks, learns, and saves the final model. Writes into ``config.out`` the files
+listed in :mod:`rail_env.envs.training`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+from rail_env.envs.training.callbacks import _callbacks
+from rail_env.envs.training.config import EVAL_SEED_OFFSET, TrainConfig
+from rail_env.envs.training.files import atomic_write_text, norm_path_of, save_run
+from rail_env.envs.training.models import _algo_class, make_model
+from rail_env.envs.training.vec_env import make_vec_env
+
+
+def train(config: TrainConfig):
+    """Run one training (fresh, or continued from ``config.resume``); returns the model.
+
+    Writes into ``config.out`` the files listed in :mod:`rail_env.envs.training`.
+    """
+    import torch
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    torch.set_num_threads(config.torch_threads)
+    config.out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(config.out / "config.json", json.dumps(
+        {k: (str(v) if isinstance(v, Path) else v) for k, v in dataclasses.asdict(config).items()},
+        indent=2))
+    train_env = make_vec_env(config.num_envs, config.seed, config.env_kwargs)
+    eval_env = VecNormalize(make_vec_env(config.n_eval_episodes, EVAL_SEED_OFFSET + config.seed,
+                                         config.env_kwargs), training=False, norm_reward=False)
+    if config.resume is not None:
+        resume = Path(config.resume)
+        if not resume.exists():
+            raise FileNotFoundError(f"resume: no checkpoint {resume}")
+        norm = norm_path_of(resume)
+        train_env = (VecNormalize.load(str(norm), train_env) if norm.exists()
+                     else VecNormalize(train_env, gamma=config.gamma, norm_reward=config.norm_reward))
+        model = _algo_class(config.algo).load(str(resume), env=train_env, device="cpu")
+        fresh = False
+    else:
+        train_env = VecNormalize(train_env, gamma=config.gamma, norm_reward=config.norm_reward)
+        model = make_model(train_env, config)
+        fresh = True
+    model.set_logger(configure(str(config.out), ["stdout", "csv"] if config.verbose else ["csv"]))
+    model.learn(total_timesteps=config.total_timesteps, callback=_callbacks(config, eval_env),
+                progress_bar=config.progress_bar, reset_num_timesteps=fresh)
+    save_run(model, config.out, "final_model")
+    train_env.close()
+    eval_env.close()
+    return model
