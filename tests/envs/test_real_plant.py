@@ -95,10 +95,10 @@ def test_env_follows_simulate():
     (same Model, static_state and step; the zero actuator force adds exactly nothing)."""
     import rail_env
 
-    sim = rail_env.simulate("hunting", speed_kmh=410.0, duration=0.3, output_interval=0.01, seed=3,
-                            **REAL.get("model_options", {}))
-    yaw = np.random.default_rng(3).uniform(-2e-4, 2e-4, size=(1, 4))[0]
     env = HuntingEnv(**REAL)
+    options = {"dt": env.batch.plant.model.dt, **REAL.get("model_options", {})}  # the task's 1 ms
+    sim = rail_env.simulate("hunting", speed_kmh=410.0, duration=0.3, output_interval=0.01, seed=3, **options)
+    yaw = np.random.default_rng(3).uniform(-2e-4, 2e-4, size=(1, 4))[0]
     _, info = env.reset(seed=0, options={"lateral": np.full(4, 5e-3), "yaw": yaw, "speed_kmh": 410.0})
     y = [info["wheelset_lateral"]]
     for _ in range(len(sim.t) - 1):
