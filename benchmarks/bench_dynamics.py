@@ -2,8 +2,8 @@
 contact, single env ≥ 100 simulated s per wall s per core).
 
 Cases: one coach, fast contact (the default hybrid creep law — Polach on the tread, FASTSIM on
-the flange —, Polach alone, and FASTSIM 10×10) at the default step
-0.5 ms and at 1 ms; N = 64 coaches batched (parallel over the batch); one coach with
+the flange —, Polach alone, and FASTSIM 10×10) at rail_env.mbs's default step 0.5 ms and at the
+environment's 1 ms; N = 64 coaches batched (parallel over the batch, both steps); one coach with
 contact="detailed" (the detailed solver evaluated every 10 ms on the fast trajectory). All in
 the passive hunting limit cycle at 410 km/h (flange contact), the hardest case.
 """
@@ -45,6 +45,7 @@ def run() -> list[Row]:
         _case(1, 5e-4, creep="polach"),
         _case(1, 5e-4, creep="fastsim"),
         _case(64, 5e-4, sim=0.2, repeat=3),
+        _case(64, 1e-3, sim=0.2, repeat=3),
         _case(1, 5e-4, contact="detailed", repeat=3),
     ]
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from rail_env.envs.training.evaluation import FLANGE_LATERAL
-from rail_env.envs.training.files import _savefig
+from rail_env.viz._figure import pyplot, save_figure
 
 
 def learning_curve_figure(run_dir: Path, path: Path, reference_returns: dict | None = None) -> Path:
@@ -19,10 +19,7 @@ def learning_curve_figure(run_dir: Path, path: Path, reference_returns: dict | N
     :func:`rail_env.envs.training.evaluate`)."""
     import csv
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     import numpy as np
 
     run_dir = Path(run_dir)
@@ -48,18 +45,13 @@ def learning_curve_figure(run_dir: Path, path: Path, reference_returns: dict | N
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("RailEnv/Hunting-v0, 410 km/h: learning curve")
-    out = _savefig(fig, path)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path, dpi=120, tight=False)  # atomic; closes the figure
 
 
 def comparison_figure(rows, path: Path) -> Path:
     """Wheelset-0 lateral displacement and total frictional power of episode 0 per controller
     (rows from :func:`rail_env.envs.training.evaluate` with ``trace=True``)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True, constrained_layout=True)
     for r in rows:
@@ -75,6 +67,4 @@ def comparison_figure(rows, path: Path) -> Path:
     a1.set_title("held-out episode 0: dotted = flange-root contact")
     for a in (a1, a2):
         a.grid(alpha=0.3)
-    out = _savefig(fig, path)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path, dpi=120, tight=False)  # atomic; closes the figure

@@ -2,8 +2,9 @@
 
 A model, its VecNormalize statistics, ``config.json``, the evaluation report and the figures go
 through a temporary file in the target directory and an atomic rename (:func:`atomic_save`,
-:func:`atomic_write_text`, ``_savefig``), so an interrupted run never leaves a broken checkpoint
-or a truncated file behind; the renamed file gets ordinary permissions (``_publish``). Also the
+:func:`atomic_write_text`; figures through ``rail_env.viz._figure.save_figure``), so an
+interrupted run never leaves a broken checkpoint or a truncated file behind, nor a stray temporary
+file; the renamed file gets ordinary permissions (``_publish``). Also the
 naming of the files beside a model (:func:`norm_path_of`, :func:`save_run`) and reading a run's
 ``config.json`` back (:func:`read_config`).
 """
@@ -36,21 +37,13 @@ def atomic_write_text(path: Path, text: str) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    _publish(tmp, path)
-
-
-def _savefig(fig, path: Path) -> Path:
-    """``fig.savefig(path)`` (120 dpi) through a temporary file in the same directory and an
-    atomic rename; returns ``path``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
-    fig.savefig(tmp, dpi=120)
-    _publish(tmp, path)
-    return path
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        _publish(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
 
 
 def _publish(tmp: str, path: Path) -> None:
