@@ -14,7 +14,7 @@ import numpy as np
 from rail_env.envs._plant import SENSORS, PlantOptions
 from rail_env.mbs import dynamics
 from rail_env.mbs.forces.wheel_rail import O_ETA, O_PHI, O_XI
-from rail_env.mbs.model import build_model, reset_members, static_state, with_options
+from rail_env.mbs.model import build_model, reset_members, static_state
 from rail_env.mbs.parameters import TrackParameters, VehicleParameters
 
 #: build_model keywords that model_options may set besides the parameter fields
@@ -67,8 +67,6 @@ class MbsPlant:
         self.state = static_state(m, n, speed=100.0)
         self.out = dynamics.StepOutput.allocate(m, n)
         self._command = np.zeros((n, m.n_act))
-        self.mu = np.full(n, m.parameters.friction_coefficient)
-        self._models = {float(self.mu[0]): m}  #: μ -> model variant (μ is per model in rail_env.mbs)
         dof = m.dof_index
         nq = m.n_q
         self._i_ws_y = np.array([dof(f"wheelset{i}", "y") for i in range(4)])
@@ -94,12 +92,11 @@ class MbsPlant:
         m = self.model
         for i in np.flatnonzero(mask):
             new = static_state(m, 1, speed=float(speed[i]), lateral=lateral[i][None, :],
-                               yaw=yaw[i][None, :])
+                               yaw=yaw[i][None, :], mu=float(mu[i]))
             one = np.zeros(self.num_envs, bool)
             one[i] = True
-            reset_members(self.state, one, new)
+            reset_members(self.state, one, new)  # μ is a per-member state: one batch for all
             self.state.y[i, self.nq + self._i_ws_y] = lateral_velocity[i]
-            self.mu[i] = mu[i]
             self.out.wheel[i] = 0.0
             self.out.branch[i] = 0.0
             self.out.frictional_power[i] = 0.0
@@ -114,35 +111,26 @@ class MbsPlant:
         self._command = np.asarray(command, float)
         self._step(self._command, self.n_sub, np.ones(self.num_envs, bool))
 
-    def _model_for(self, mu: float):
-        if mu not in self._models:
-            base = self.model
-            a = base.arrays
-            mu0 = a.wr_mu
-            tan_a = (a.nadal_limit + mu0) / (1.0 - mu0 * a.nadal_limit)  # Nadal: L = (tanα − μ)/(1 + μ tanα)
-            arrays = a._replace(wr_mu=mu, nadal_limit=(tan_a - mu) / (1.0 + mu * tan_a))
-            self._models[mu] = with_options(base, arrays=arrays)
-        return self._models[mu]
+    @property
+    def mu(self) -> np.ndarray:
+        """(N,) friction coefficient of each member [-] (the model state's)."""
+        return self.state.mu
 
     def _step(self, command, n_sub, members):
-        """One dynamics.step per distinct μ among ``members`` (usually exactly one call)."""
-        mus = np.unique(self.mu[members])
-        if len(mus) == 1 and members.all():
-            dynamics.step(self._model_for(float(mus[0])), self.state, command, n_sub, self.out)
+        """One dynamics.step of all members, or of the selected ones (n_sub = 0 after a reset)."""
+        if members.all():
+            dynamics.step(self.model, self.state, command, n_sub, self.out)
             return
         s, o = self.state, self.out
-        for mu in mus:
-            idx = np.flatnonzero(members & (self.mu == mu))
-            sub = dataclasses.replace(s, y=s.y[idx], t=s.t[idx], speed=s.speed[idx],
-                                      speed_rate=s.speed_rate[idx], nadal_timer=s.nadal_timer[idx],
-                                      derailed=s.derailed[idx], diverged=s.diverged[idx],
-                                      reason=s.reason[idx])
-            res = dynamics.step(self._model_for(float(mu)), sub, command[idx], n_sub)
-            for f in ("y", "t", "speed", "speed_rate", "nadal_timer", "derailed", "diverged", "reason"):
-                getattr(s, f)[idx] = getattr(sub, f)
-            for f in ("wheel", "branch", "frictional_power", "yaw_damper_stroke", "yaw_damper_force",
-                      "yaw_damper_line_stroke", "acceleration"):
-                getattr(o, f)[idx] = getattr(res, f)
+        idx = np.flatnonzero(members)
+        fields = ("y", "t", "speed", "speed_rate", "nadal_timer", "derailed", "diverged", "reason", "mu")
+        sub = dataclasses.replace(s, **{f: getattr(s, f)[idx] for f in fields})
+        res = dynamics.step(self.model, sub, command[idx], n_sub)
+        for f in fields:
+            getattr(s, f)[idx] = getattr(sub, f)
+        for f in ("wheel", "branch", "frictional_power", "yaw_damper_stroke", "yaw_damper_force",
+                  "yaw_damper_line_stroke", "acceleration"):
+            getattr(o, f)[idx] = getattr(res, f)
 
     # -- read-outs ----------------------------------------------------------------------------------
     def _q(self):

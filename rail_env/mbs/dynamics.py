@@ -116,8 +116,10 @@ def step(model: Model, state: State, control=None, n_sub: int | None = None,
     f[:, 0] = state.derailed
     f[:, 1] = state.diverged
     f[:, 2] = state.reason
+    if state.mu is None:
+        state.mu = np.full(n, model.parameters.friction_coefficient)
     kernel = advance if n >= PARALLEL_THRESHOLD else advance_serial
-    kernel(a, state.y, state.t, state.speed, state.speed_rate, control, int(n_sub), model.dt,
+    kernel(a, state.y, state.t, state.speed, state.speed_rate, control, state.mu, int(n_sub), model.dt,
             state.nadal_timer, f, out.wheel, out.branch, out.yaw_damper_stroke, out.yaw_damper_force,
             out.acceleration, out.frictional_power)
     state.derailed[:] = f[:, 0] != 0

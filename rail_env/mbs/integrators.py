@@ -43,7 +43,7 @@ V_MIN = 1.0
 
 
 @njit(cache=True, inline="always")
-def rk4_step(A, y, V, Vdot, u, dt, k1, k2, k3, k4, yt, w, e_fric, start):
+def rk4_step(A, y, V, Vdot, u, mu, dt, k1, k2, k3, k4, yt, w, e_fric, start):
     """One RK4 step of length dt [s] in place on y; adds the frictional energy of the step
     (RK-weighted) per wheel into e_fric (n_ws, 2) [J]; copies the per-wheel outputs at the start
     of the step into ``start`` (n_ws, 2, N_OUT)."""
@@ -70,7 +70,7 @@ def rk4_step(A, y, V, Vdot, u, dt, k1, k2, k3, k4, yt, w, e_fric, start):
                 yt[i] = y[i] + dt * k3[i]
             k = k4
             c = 1.0
-        rhs_inline(A, yt, V + c * dt * Vdot, Vdot, u, k, w)
+        rhs_inline(A, yt, V + c * dt * Vdot, Vdot, u, mu, k, w)
         if stage == 0:
             start[:] = w[1]
         _acc_power(w[1], dt * (1.0 if stage == 0 or stage == 3 else 2.0) / 6.0, e_fric)
@@ -89,9 +89,10 @@ def _acc_power(wheel, h, e):
 # error_model="numpy": a division by zero gives inf/nan, which the divergence check below turns
 # into a flagged member, instead of a ZeroDivisionError that would stop the whole batch
 @njit(cache=True, error_model="numpy")
-def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, branch_out,
+def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out, branch_out,
                  stroke_out, force_out, acc_out, power_out):
-    """Advance one coach; flags = [derailed, diverged, reason] (int64 (3,)). Returns nothing."""
+    """Advance one coach (friction coefficient mu); flags = [derailed, diverged, reason] (int64
+    (3,)). Returns nothing."""
     n_y = y.shape[0]
     k1 = np.empty(n_y)
     k2 = np.empty(n_y)
@@ -104,6 +105,7 @@ def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, br
     e_fric = np.zeros(power_out.shape)
     n_fr0 = 2 * A.n_q + A.n_yd
     done = 0
+    nadal = (A.nadal_tan - mu) / (1.0 + mu * A.nadal_tan)  # Nadal's limit at this friction
     for s in range(n_sub):
         # creepages divide by V: a member at (or set to) standstill runs at V_MIN
         V = max(speed[0], V_MIN)
@@ -115,7 +117,7 @@ def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, br
         n_in = int(np.ceil(A.creep_rate * dt / (1.5 * max(V, V_MIN))))
         h = dt / n_in
         for j in range(n_in):
-            rk4_step(A, y, V + j * h * Vd, Vd, u, h, k1, k2, k3, k4, yt, w, e_fric, start)
+            rk4_step(A, y, V + j * h * Vd, Vd, u, mu, h, k1, k2, k3, k4, yt, w, e_fric, start)
         project(A, y[n_fr0:])
         bad = 0
         for i in range(n_y):
@@ -137,7 +139,7 @@ def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, br
         wheel = start
         for i in range(wheel.shape[0]):
             for j in range(2):
-                if wheel[i, j, O_YQ] > A.nadal_limit:
+                if wheel[i, j, O_YQ] > nadal:
                     timer[i, j] += dt
                 else:
                     timer[i, j] = 0.0
@@ -149,7 +151,7 @@ def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, br
                         flags[0] = 1
                         flags[2] = 4
     # outputs at the end state
-    rhs(A, y, max(speed[0], V_MIN), rate[0], u, k1, w)
+    rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, k1, w)
     wheel_out[:] = w[1]
     branch_out[:] = w[2]
     stroke_out[:] = w[3]
@@ -162,24 +164,25 @@ def _advance_one(A, y, t, speed, rate, u, n_sub, dt, timer, flags, wheel_out, br
 
 
 @njit(cache=True)
-def advance_serial(A, Y, T, speed, rate, U, n_sub, dt, timer, flags, wheel_out, branch_out, stroke_out,
+def advance_serial(A, Y, T, speed, rate, U, mu, n_sub, dt, timer, flags, wheel_out, branch_out, stroke_out,
                    force_out, acc_out, power_out):
     """As `advance`, on one thread (for N = 1 and small batches, where waking a thread pool on a
     loaded machine costs more than it saves)."""
     for m in range(Y.shape[0]):
         if flags[m, 1] != 0:
             continue
-        _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], n_sub, dt, timer[m],
+        _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], n_sub, dt, timer[m],
                      flags[m], wheel_out[m], branch_out[m], stroke_out[m], force_out[m], acc_out[m],
                      power_out[m])
 
 
 @njit(cache=True, parallel=True)
-def advance(A, Y, T, speed, rate, U, n_sub, dt, timer, flags, wheel_out, branch_out, stroke_out,
+def advance(A, Y, T, speed, rate, U, mu, n_sub, dt, timer, flags, wheel_out, branch_out, stroke_out,
             force_out, acc_out, power_out):
     """Advance N coaches by ``n_sub`` RK4 steps of ``dt`` [s], in place (batch axis first).
 
-    Y (N, n_y); T, speed, rate (N,); U (N, n_act) actuator commands (held over the call);
+    Y (N, n_y); T, speed, rate (N,); U (N, n_act) actuator commands (held over the call); mu (N,)
+    friction coefficients [-];
     timer (N, n_ws, 2) Nadal timers; flags (N, 3) int64 [derailed, diverged, reason]. Outputs at
     the end state: wheel_out (N, n_ws, 2, N_OUT), branch_out (N, n_ws, 2, n_branch, 4),
     stroke_out, force_out (N, n_yd), acc_out (N, n_q) accelerations, power_out (N, n_ws, 2)
@@ -188,6 +191,6 @@ def advance(A, Y, T, speed, rate, U, n_sub, dt, timer, flags, wheel_out, branch_
     for m in prange(Y.shape[0]):
         if flags[m, 1] != 0:
             continue
-        _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], n_sub, dt, timer[m],
+        _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], n_sub, dt, timer[m],
                      flags[m], wheel_out[m], branch_out[m], stroke_out[m], force_out[m], acc_out[m],
                      power_out[m])

@@ -81,7 +81,8 @@ class Arrays(NamedTuple):
     n_fr: int
     n_act: int
     bound: np.ndarray  #: (n_y,) |y_i| above this counts as divergence
-    nadal_limit: float  #: Y/Q limit [-]
+    nadal_limit: float  #: Y/Q limit [-] at the model's friction coefficient
+    nadal_tan: float  #: tan of the steepest flange angle of the table: Nadal (tanα − μ)/(1 + μ tanα)
     nadal_time: float  #: time above the limit that counts as derailment [s]
     u_climb: float  #: lateral wheel offset u [m] beyond which the flange has climbed
     wr_merge: float  #: touching branches closer than this [m] are one patch (the deeper is kept)
@@ -153,7 +154,9 @@ class State:
 
     y (N, n_y): [q, q̇, x_d, z]; t (N,) [s]; speed (N,) V [m/s]; speed_rate (N,) dV/dt [m/s²];
     nadal_timer (N, n_ws, 2) time the Y/Q limit has been exceeded [s]; derailed, diverged (N,)
-    bool; reason (N,) int (REASONS).
+    bool; reason (N,) int (REASONS); mu (N,) wheel–rail friction coefficient [-] of each member
+    (a state, not a model constant, so that members with different friction step in one batch;
+    the Nadal limit follows it).
     """
 
     y: np.ndarray
@@ -164,6 +167,7 @@ class State:
     derailed: np.ndarray
     diverged: np.ndarray
     reason: np.ndarray
+    mu: np.ndarray = None  #: (N,) [-]; None: the model's friction coefficient (filled by `step`)
     extra: dict = field(default_factory=dict)  #: per-model extras (detailed contact warm starts)
 
     @property
@@ -173,7 +177,7 @@ class State:
     def copy(self) -> "State":
         return State(self.y.copy(), self.t.copy(), self.speed.copy(), self.speed_rate.copy(),
                      self.nadal_timer.copy(), self.derailed.copy(), self.diverged.copy(),
-                     self.reason.copy(), dict(self.extra))
+                     self.reason.copy(), None if self.mu is None else self.mu.copy(), dict(self.extra))
 
     def reasons(self) -> list[str]:
         """Human-readable reason per member ("" when running normally)."""
@@ -280,7 +284,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     arrs.update(wr_ws=ws, wr_track=np.array(topo.tracks, dtype=np.int64), wr_table=table, wr_u0=u0, wr_du=du,
                 wr_r0=p.wheel_radius, wr_mu=mu, wr_G=material.G, wr_creep=CREEP_LAWS[creep],
                 wr_nx=int(nx), wr_ny=int(ny), n_q=n_q, n_yd=n_yd, n_fr=n_fr, n_act=n_act, bound=bound,
-                nadal_limit=nadal, nadal_time=0.05, u_climb=u0 + (table.shape[0] - 1) * du - du,
+                nadal_limit=nadal, nadal_tan=math.tan(amax), nadal_time=0.05, u_climb=u0 + (table.shape[0] - 1) * du - du,
                 wr_merge=merge_distance, creep_rate=_creep_rate(table, u0, du, wheel_load, material, p))
     arrays = Arrays(**arrs)
     # static Hertz approach on the branch that touches at u = 0
@@ -315,11 +319,15 @@ def _contact_table(geometry, p: VehicleParameters, material: Material):
 
 
 def static_state(model: Model, n: int = 1, *, speed: float, lateral: float = 0.0, yaw: float = 0.0,
-                 speed_rate: float = 0.0) -> State:
+                 speed_rate: float = 0.0, mu=None) -> State:
     """N coaches in static equilibrium on the track at ``speed`` [m/s], the wheelsets shifted by
-    ``lateral`` [m] and yawed by ``yaw`` [rad] (scalars or (N, n_ws) arrays) — the kick."""
+    ``lateral`` [m] and yawed by ``yaw`` [rad] (scalars or (N, n_ws) arrays) — the kick; ``mu``:
+    friction coefficient [-], a scalar or (N,) (default: the model's)."""
     n = int(v.in_range("n", n, 1, 1e7))
     speed = v.positive("speed", speed)
+    mu = np.broadcast_to(np.asarray(model.parameters.friction_coefficient if mu is None else mu, float), (n,)).copy()
+    if not np.all((mu > 0.0) & (mu <= 1.0)):
+        raise ValueError(f"mu: must lie in (0, 1], got {mu}")
     a = model.arrays
     Q0 = model.static_wheel_load
     zt = 0.0 if model.track.rigid else -2 * Q0 / model.track.k_z
@@ -347,7 +355,7 @@ def static_state(model: Model, n: int = 1, *, speed: float, lateral: float = 0.0
             y[m_, a.n_q + d + 4] = speed / model.rolling_radius
     return State(y=y, t=np.zeros(n), speed=np.full(n, speed), speed_rate=np.full(n, float(speed_rate)),
                  nadal_timer=np.zeros((n, model.n_wheelsets, 2)), derailed=np.zeros(n, bool),
-                 diverged=np.zeros(n, bool), reason=np.zeros(n, np.int64))
+                 diverged=np.zeros(n, bool), reason=np.zeros(n, np.int64), mu=mu)
 
 
 def rigid_pose(model: Model, lateral: float, yaw: float = 0.0, load: float = 0.0) -> tuple[float, float]:
@@ -393,8 +401,10 @@ def reset_members(state: State, mask, new: State) -> State:
     sel = slice(None) if new.n == state.n else np.arange(new.n)
     if new.n not in (state.n, int(mask.sum())):
         raise ValueError(f"new: expected {state.n} or {int(mask.sum())} members, got {new.n}")
-    for f in ("y", "t", "speed", "speed_rate", "nadal_timer", "derailed", "diverged", "reason"):
+    for f in ("y", "t", "speed", "speed_rate", "nadal_timer", "derailed", "diverged", "reason", "mu"):
         src = getattr(new, f)
+        if f == "mu" and (src is None or state.mu is None):
+            continue  # filled with the model's μ by `step`
         getattr(state, f)[mask] = src[mask] if new.n == state.n else src[sel]
     return state
 

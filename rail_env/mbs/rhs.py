@@ -40,15 +40,16 @@ def gyroscopic(A, v, Q):
 
 
 @njit(cache=True, error_model="numpy")
-def rhs(A, y, V, Vdot, u, ydot, w):
+def rhs(A, y, V, Vdot, u, mu, ydot, w):
     """ẏ into ``ydot`` for the state ``y`` (n_y,), speed V [m/s] and its rate Vdot [m/s²],
-    actuator commands u (n_act,); w: scratch tuple (`_work`) that also returns the element
-    outputs (wheel–rail forces, yaw-damper strokes and forces)."""
-    rhs_inline(A, y, V, Vdot, u, ydot, w)
+    actuator commands u (n_act,), wheel–rail friction coefficient mu [-]; w: scratch tuple
+    (`_work`) that also returns the element outputs (wheel–rail forces, yaw-damper strokes and
+    forces)."""
+    rhs_inline(A, y, V, Vdot, u, mu, ydot, w)
 
 
 @njit(cache=True, inline="always")
-def rhs_inline(A, y, V, Vdot, u, ydot, w):
+def rhs_inline(A, y, V, Vdot, u, mu, ydot, w):
     """`rhs`, inlined into the integrator's single call site: the model arrays A (a tuple of
     ~50 arrays) are then not copied and reference-counted at every evaluation."""
     n = A.n_q
@@ -65,7 +66,7 @@ def rhs_inline(A, y, V, Vdot, u, ydot, w):
     yaw_damper_forces(A, q, v, xd, ydot[2 * n:2 * n + A.n_yd], u, A.act_mode == 2,
                       stroke, force, Q)                   # Maxwell yaw dampers
     actuator_forces(A, u, Q)                              # issue #5 actuators
-    wheel_rail_forces(A, q, v, V, Q, wheel, branch, scr)  # wheel–rail contact
+    wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr)  # wheel–rail contact
     gyroscopic(A, v, Q)                                   # spinning wheelsets
     for i in range(n):                                    # M q̈ = Q, M diagonal
         ydot[i] = v[i]

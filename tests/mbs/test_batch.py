@@ -48,3 +48,25 @@ def test_yaw_damper_line_strokes_match_the_fitted_dampers(coach):
     assert out.yaw_damper_line_stroke.shape == (1, 4)
     np.testing.assert_allclose(out.yaw_damper_line_stroke, out.yaw_damper_stroke, rtol=1e-12, atol=1e-15)
     assert np.abs(out.yaw_damper_stroke).max() > 1e-6  # the kick moves the bogies
+
+
+def test_friction_is_per_member(hunting_coach):
+    """μ is a state of each member, not a model constant: members of one batch with μ = 0.2 and
+    0.4 follow the runs of models built with friction_coefficient 0.2 and 0.4 (the Nadal limit
+    follows μ too), so a friction-randomised vector env still steps in one numba call."""
+    import dataclasses
+
+    from rail_env.mbs.model import build_model
+
+    m = hunting_coach
+    batch = static_state(m, 2, speed=410 / 3.6, lateral=5e-3, mu=np.array([0.2, 0.4]))
+    for _ in range(10):
+        step(m, batch, n_sub=20)
+    for k, mu in enumerate((0.2, 0.4)):
+        mk = build_model(dataclasses.replace(m.parameters, friction_coefficient=mu), dt=m.dt)
+        single = static_state(mk, 1, speed=410 / 3.6, lateral=5e-3)
+        for _ in range(10):
+            step(mk, single, n_sub=20)
+        np.testing.assert_allclose(batch.y[k], single.y[0], rtol=1e-8, atol=1e-12)
+    # the two frictions give different motions (the test would pass trivially otherwise)
+    assert np.abs(batch.y[0] - batch.y[1]).max() > 1e-4

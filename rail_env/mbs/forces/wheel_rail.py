@@ -167,10 +167,10 @@ def vertical_load(tab, u0, du, u, phl, psl, zrel, merge):
 
 
 @njit(cache=True, inline="always")
-def wheel_rail_forces(A, q, v, V, Q, out, branch_out, scr):
+def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
     """Add the wheel–rail forces of all wheelsets into Q (n_q,).
 
-    V: running speed [m/s]. Writes per wheel (n_ws, 2, N_OUT) into ``out``: force of the rail on
+    V: running speed [m/s]; mu: friction coefficient [-]. Writes per wheel (n_ws, 2, N_OUT) into ``out``: force of the rail on
     the wheel in the track frame [N], frictional power [W], normal force [N], Y/Q [-], peak
     pressure [Pa], u [m], number of touching patches, creepages of the heaviest patch, the creep
     (tangential) force on the wheel in the track frame [N]; per branch
@@ -183,7 +183,6 @@ def wheel_rail_forces(A, q, v, V, Q, out, branch_out, scr):
     u0 = A.wr_u0
     du = A.wr_du
     r0 = A.wr_r0
-    mu = A.wr_mu
     G = A.wr_G
     for i in range(A.wr_ws.shape[0]):
         bt = A.wr_track[i]

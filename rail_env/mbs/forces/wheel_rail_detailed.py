@@ -91,12 +91,12 @@ def poses(model, y):
     return out, WheelsetVelocity
 
 
-def evaluate_detailed(model, y, speed, grid=GRID):
+def evaluate_detailed(model, y, speed, grid=GRID, mu=None):
     """Detailed forces and creep forces (n_ws, 2, 3) [N], frictional power (n_ws, 2) [W], peak
     pressure (n_ws, 2) [Pa] and the per-wheel solutions for one coach's state vector y at the
-    running speed [m/s]."""
+    running speed [m/s] and friction coefficient mu [-] (default: the model's)."""
     track = model.contact_geometry.track
-    mu = model.parameters.friction_coefficient
+    mu = model.parameters.friction_coefficient if mu is None else float(mu)
     pv, WV = poses(model, y)
     n_ws = len(pv)
     F = np.zeros((n_ws, 2, 3))
@@ -123,7 +123,7 @@ def step_detailed(model, state, control, n_sub, out):
     for m in range(state.n):
         if state.diverged[m]:
             continue
-        F, T, P, pm, _ = evaluate_detailed(model, state.y[m], state.speed[m])
+        F, T, P, pm, _ = evaluate_detailed(model, state.y[m], state.speed[m], mu=state.mu[m])
         w = out.wheel[m]
         w[..., O_FX:O_FZ + 1] = F
         w[..., O_TX:O_TZ + 1] = T
