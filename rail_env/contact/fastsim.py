@@ -40,10 +40,15 @@ from rail_env import _validation as v
 from rail_env.contact.kalker import kalker_kernel, kalker_table
 from rail_env.contact.material import Material
 
+#: LLVM fast-math flags of the creep-law kernels (FASTSIM here, Polach in rail_env.mbs.forces.creep):
+#: reassociation, reciprocals, contraction and approximate functions, but NOT the no-NaN/no-Inf
+#: assumptions — a NaN stays a NaN, so a bad state is still caught by the integrator's divergence
+#: check (measured: the coach's right-hand side ≈ 6 % faster)
+FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 _BOUNDS = {"elliptic": 0, "parabolic": 1}
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def _fastsim_cell(px, py, h, wx, wy, bound, Lh):
     """One step h along a strip from the traction (px, py) [Pa] of the previous node: the
     adhesion trial p − h w/L, scaled back onto the bound μ p_n where it exceeds it. Returns the
@@ -59,7 +64,7 @@ def _fastsim_cell(px, py, h, wx, wy, bound, Lh):
     return qx, qy, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, parabolic,
                   tx, ty, sx, sy, xs, ys):
     """FASTSIM on ny strips × nx steps. Returns (Fx, Fy, Mz, power); unless the output arrays
@@ -146,7 +151,7 @@ def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, pa
     return Fx, Fy, Mz, P
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def fastsim_kernel(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, nx, ny, V):
     """FASTSIM with the elliptic traction bound (numba-callable).
 

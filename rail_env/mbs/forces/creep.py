@@ -29,7 +29,7 @@ import math
 
 from numba import njit
 
-from rail_env.contact.fastsim import fastsim_kernel
+from rail_env.contact.fastsim import FASTMATH, fastsim_kernel
 
 CREEP_LAWS = {"polach": 0, "fastsim": 1, "hybrid": 2}
 #: contact angles [rad] between which the hybrid law blends Polach (below) into FASTSIM (above)
@@ -41,7 +41,7 @@ _THIRD = 1.0 / 3.0
 _SIXTH = 1.0 / 6.0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def polach(a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, k=0.0):
     """Polach creep forces with spin; returns (Fx, Fy, Mz) in Kalker's sign convention. k: the
     spin shape factor 1 + 6.3(1 − e^(−a/b)) if precomputed (0: computed here)."""
@@ -84,7 +84,7 @@ def polach(a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, k=0.0):
     return Fx, Fy, Mz
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def creep_forces(law, a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, V, nx, ny, k=0.0, sin_gamma=0.0):
     """Dispatch on ``law`` (CREEP_LAWS); returns (Fx, Fy, Mz, power). sin_gamma: sine of the
     contact angle (the hybrid law's switch). The hybrid's FASTSIM power is that of steady
