@@ -22,7 +22,9 @@ _BUILD_KEYS = ("dt", "creep", "fastsim_grid", "geometry")
 #: integrator step of the task [s] unless model_options sets "dt": 1 ms, the largest step at which
 #: RK4 resolves the wheel-on-track contact modes (rail_env.mbs.integrators) — half the cost of
 #: rail_env.mbs's 0.5 ms default, with the limit cycle at 410 km/h within 0.5 % in amplitude,
-#: 0.1 % in frequency and 0.3 % in frictional power of a 0.1 ms reference
+#: 0.1 % in frequency and 0.8 % in mean frictional power of a 0.1 ms reference (flange impacts
+#: excite a 645 Hz mode that 1 ms does not resolve for the few steps they last: see
+#: rail_env.mbs.integrators)
 ENV_DT = 1e-3
 
 

@@ -29,7 +29,8 @@ class HuntingEnv(gym.Env):
     coach (``rail_env.mbs.parameters.passive_hunting_parameters()``): the reference coach
     (Manchester benchmark vehicle 1 suspension, dry-friction carbody–bolster yaw joints) without
     its yaw dampers. With the reference yaw dampers (4.9 MN s/m) the coach is stable up to about
-    510 km/h; without them its nonlinear critical speed is about 180 km/h (run-down, issue #4), so
+    500–530 km/h; without them its nonlinear critical speed is about 175–200 km/h (run-down and
+    speed sweep, issue #4), so
     at the default 410 km/h (paper §3.2) the random initial kick grows within about a second into
     the hunting limit cycle with flange contact on both sides at about ±7 mm (paper Fig. 15:
     flange bends near ±6.5 mm) and stays there — with a zero action, since the actuators act in
@@ -80,7 +81,7 @@ class HuntingEnv(gym.Env):
     ## Rewards
     Each step: r = −P/P_ref − w · mean(u²), with P the total frictional power of the 8 wheel–rail
     contacts [W] at the end of the step, P_ref = ``power_reference`` (default 50 kW: with
-    rail_env 0.1 the passive hunting coach at 410 km/h dissipates about 70 kW on average, the
+    rail_env 0.1 the passive hunting coach at 410 km/h dissipates about 77 kW on average, the
     centred coach about 2.5 kW from spin creepage), u the normalised actuator commands (a, or
     (a + 1)/2 for ``"semi_active"``) and w = ``effort_weight`` (default 0.1). On derailment or
     divergence the step's reward is −``failure_penalty`` (default 100) instead.

@@ -6,11 +6,11 @@ and, in flange contact, the same laterally; the creep damping f/V (spin: ≈ 430
 growing as 1/V) and the yaw dampers' blow-off branch (k_s/c2 = 800 1/s) come next. RK4's
 stability interval is 2.79/dt on the negative real axis and ±2.83i/dt on the imaginary axis, so
 0.5 ms (ωh ≈ 1, where RK4 damps the contact mode by < 1 % per step) is stable with margin and
-1 ms (ωh ≈ 2, stable, but the 300 Hz contact vibration is damped numerically by ≈ 25 % per
-step) is the fastest usable step. Below the speed where λ_creep·dt > 1.5 the step is
-sub-divided automatically (`_advance_one`). An implicit method would allow larger steps only
+1 ms (ωh ≈ 2, stable on the tread, but the 300 Hz contact vibration is damped numerically by
+≈ 25 % per step; see below for flange impacts) is the fastest usable step. Below the speed
+where λ_creep·dt > 1.5 the step is sub-divided automatically (`_advance_one`). An implicit method would allow larger steps only
 with Jacobians of the non-smooth contact at every step and would damp the flange impacts
-numerically; explicit keeps the right-hand side lean (≈ 2.5 µs per coach), which is what the
+numerically; explicit keeps the right-hand side lean (≈ 2.8 µs per coach), which is what the
 speed budget needs. The friction bristle state is projected back onto |σ0 z| ≤ M0 after each
 step.
 
@@ -18,10 +18,19 @@ Measured (halve dt, compare; ``tests/mbs/test_integrator.py``): a coach kicked b
 200 km/h, wheelset lateral displacement after 0.3 s against dt = 62.5 µs: max error 3.2 µm
 (dt = 1 ms), 0.39 µm (0.5 ms), 0.19 µm (0.25 ms), 0.12 µm (0.125 ms) — 3rd order from 1 to
 0.5 ms, then limited by the kinks of the tabulated contact geometry (grid 20 µm). In the
-flange-contact limit cycle at 410 km/h the hunting amplitude, frequency and mean frictional
-power agree within 1.5 %, 0.2 % and 0.3 % between dt = 1 ms and 0.1 ms (the trajectories
-themselves decorrelate after the first flange impacts, as a non-smooth system's do). Default:
-dt = 0.5 ms; dt = 1 ms for the highest throughput.
+flange-contact limit cycle at 410 km/h (6 s, last 4 s) dt = 0.1 / 0.5 / 1 ms give amplitudes
+7.41 / 7.41 / 7.39–7.44 mm, frequency 5.90 Hz for all three and mean frictional power
+76.5 / 76.4–77.4 / 76.6–77.1 kW (the trajectories themselves decorrelate after the first flange
+impacts, as a non-smooth system's do); dt = 2 ms diverges.
+
+Eigenvalues of the finite-difference Jacobian at 120 states of that limit cycle: the fastest
+damped modes reach |λ| ≈ 2000–2800 1/s on the tread (|λ|·1 ms ≤ 2.8, inside RK4's region), but
+at a few flange-impact states a lightly damped 645 Hz mode appears (λ ≈ −70 ± 4050i 1/s: |λ|h
+= 4.1 at 1 ms, outside RK4's region; 2.0 at 0.5 ms, inside). At 1 ms that mode is amplified for
+the few steps an impact lasts and then decays again with the tread modes — hence the measured
+agreement above, but also why 0.5 ms stays rail_env.mbs's default (every linearised mode
+resolved) and 1 ms is the environment's (rail_env.envs: half the cost, limit-cycle measures
+within 0.5 %).
 
 ``advance`` integrates N coaches over ``n_sub`` steps in one numba call, parallel over the batch
 (prange), checking each member for divergence (non-finite or out-of-bounds state: the member is

@@ -176,9 +176,9 @@ class TrackParameters:
 def passive_hunting_parameters(**changes) -> VehicleParameters:
     """The passive coach that hunts at the paper's 410 km/h (§3.2): the reference coach without
     its yaw dampers. With the reference yaw dampers (4.9 MN s/m) the coach is stable up to about
-    510 km/h (run-down, see rail_env.mbs.scenarios), so they are left out; the dry-friction
-    carbody–bolster joint stays. Without yaw dampers the nonlinear critical speed (run-down) is
-    about 180 km/h and at 410 km/h the wheelsets run into a limit cycle with flange contact at
+    500–530 km/h (speed sweep / run-down, see rail_env.mbs.scenarios), so they are left out; the
+    dry-friction carbody–bolster joint stays. Without yaw dampers the nonlinear critical speed is
+    about 175–200 km/h (run-down / sweep) and at 410 km/h the wheelsets run into a limit cycle with flange contact at
     about ±7 mm (paper Fig. 15: flange bends near ±6.5 mm). ``changes`` override further fields.
     """
     return dataclasses.replace(VehicleParameters(yaw_dampers=False), **changes)
