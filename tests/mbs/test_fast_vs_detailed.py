@@ -2,18 +2,19 @@
 flange contact) the fast element matches the detailed one (gap field + the grid normal and
 tangential solvers) within 10 % in creep forces and 15 % in total frictional power, at identical
 kinematics: 24 states every 7.5 ms over about one hunting period of the fast limit cycle, 8 wheels
-each. Measured (default table and creep law): Σ|T| ratio 0.96, total power ratio 1.04 (tread
-wheels 1.01, wheels in flange contact 1.08); before the calibrated table and the hybrid law
-0.83 and 0.58. (The RMS of the creep-force vector difference is still 22 %, 47 % before.)
+each. Measured (default table and creep law, FASTSIM 4 × 4 on the flange, the detailed patches
+refined until 5 elements across): Σ|T| ratio 0.96, total power ratio 1.06 (with 5 × 5: 0.96 and
+1.04); before the calibrated table and the hybrid law 0.83 and 0.58. (The RMS of the creep-force
+vector difference is still 18 %, 47 % before.)
 
-The detailed wheels get the wheelset's longitudinal velocity ẋ through the forward speed
-(``WheelsetVelocity`` has no ẋ; without it ξ differs by ẋ/V ≈ 7e-4 on every wheel)."""
+The detailed wheels get the wheelset's longitudinal velocity ẋ through the forward speed V + ẋ
+(``poses``/``evaluate_detailed``; without it ξ differs by ẋ/V ≈ 7e-4 on every wheel)."""
 
 import numpy as np
 
 from rail_env.mbs.dynamics import step
 from rail_env.mbs.forces.wheel_rail import O_P, O_TX, O_TZ
-from rail_env.mbs.forces.wheel_rail_detailed import poses, wheel_detailed
+from rail_env.mbs.forces.wheel_rail_detailed import evaluate_detailed
 from rail_env.mbs.model import static_state
 
 SPEED = 410 / 3.6
@@ -21,15 +22,7 @@ SPEED = 410 / 3.6
 
 def _detailed(model, y, speed):
     """Creep forces (n_ws, 2, 3) [N] and frictional power (n_ws, 2) [W] of the detailed model."""
-    a = model.arrays
-    pv, WV = poses(model, y)
-    T = np.zeros((len(pv), 2, 3))
-    P = np.zeros((len(pv), 2))
-    for i, (pose, vel) in enumerate(pv):
-        velocity = WV(V=float(speed + y[a.n_q + a.ws_dof[i]]), **{k: float(x) for k, x in vel.items()})
-        for s in range(2):
-            _, T[i, s], P[i, s], _, _ = wheel_detailed(model.contact_geometry.track, pose, velocity, s,
-                                                       model.parameters.friction_coefficient, model.material)
+    _, T, P, _, _ = evaluate_detailed(model, y, speed)
     return T, P
 
 

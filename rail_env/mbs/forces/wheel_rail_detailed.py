@@ -29,32 +29,59 @@ GRID = 0.75e-3
 def wheel_detailed(track, pose, velocity, side, mu, material, grid=GRID):
     """Detailed contact of one wheel: (force (3,) of the rail on the wheel in the track frame [N],
     creep (tangential) force (3,) [N], frictional power [W], peak pressure [Pa], list of
-    (PatchGeometry, NormalSolution, TangentialSolution)). No contact gives zeros."""
+    (PatchGeometry, NormalSolution, TangentialSolution)). No contact gives zeros.
+
+    Narrow patches (flange root, flange) are solved again on a finer grid (grid/2, then grid/4)
+    until every loaded patch spans at least MIN_ACROSS elements in both directions — the
+    resolution below which the grid solvers' pressure is not meaningful."""
+    import warnings
+
+    grids = (grid, grid / 2, grid / 4)
+    for n, g in enumerate(grids):
+        last = n == len(grids) - 1
+        with warnings.catch_warnings():
+            if not last:  # a coarse attempt that is refined anyway need not warn
+                warnings.simplefilter("ignore", RuntimeWarning)
+            result, resolved = _wheel_on_grid(track, pose, velocity, side, mu, material, g)
+        if resolved or last:
+            return result
+    raise AssertionError("unreachable")
+
+
+#: fewest elements a loaded patch must span in x and in y before the wheel is solved on a finer grid
+MIN_ACROSS = 5
+
+
+def _wheel_on_grid(track, pose, velocity, side, mu, material, g):
+    """`wheel_detailed` on one grid size g [m]; returns (result, resolved) — resolved: every loaded
+    patch spans at least MIN_ACROSS elements (a grid too coarse for the gap field counts as not
+    resolved)."""
     from rail_env.contact.gap import contact_patches
     from rail_env.contact.normal import solve_normal
     from rail_env.contact.tangential import solve_tangential
 
-    patches = None
-    for g in (grid, grid / 2, grid / 4):  # narrow flange patches need a finer grid (>= 5 cells across)
-        try:
-            patches = contact_patches(track, pose, side, dx=g, velocity=velocity)
-            break
-        except ValueError as exc:
-            if "finer grid" not in str(exc):
-                break
-    if patches is None:
-        return np.zeros(3), np.zeros(3), 0.0, 0.0, []
+    zero = (np.zeros(3), np.zeros(3), 0.0, 0.0, [])
+    try:
+        patches = contact_patches(track, pose, side, dx=g, velocity=velocity)
+    except ValueError as exc:
+        if "finer grid" not in str(exc):
+            return zero, True
+        return zero, False
     F = np.zeros(3)
     T = np.zeros(3)
     P = 0.0
     pmax = 0.0
     sols = []
+    resolved = True
     for pg in patches:
         if pg.approach <= 0.0:
             continue
         ns = solve_normal(pg.gap, pg.dx, pg.dy, material, approach=pg.approach)
         if ns.force <= 0.0:
             continue
+        c = ns.contact
+        if min(int(c.any(axis=1).sum()), int(c.any(axis=0).sum())) < MIN_ACROSS:
+            resolved = False
         # x, y: the spin slip and Mz are about the patch origin, not the (off-centre) grid centre
         ts = solve_tangential(ns, creepage=pg.creepage, mu=mu, velocity=pg.speed, material=material,
                               x=pg.x, y=pg.y)
@@ -65,12 +92,15 @@ def wheel_detailed(track, pose, velocity, side, mu, material, grid=GRID):
         P += ts.power
         pmax = max(pmax, float(ns.pressure.max()))
         sols.append((pg, ns, ts))
-    return F, T, P, pmax, sols
+    return (F, T, P, pmax, sols), resolved
 
 
 def poses(model, y):
-    """(WheelsetPose, WheelsetVelocity) of every wheelset relative to its track body, for one
-    coach's state vector y (n_y,), and the running speed taken from the spin rate's owner."""
+    """[(WheelsetPose, velocity keywords)] of every wheelset relative to its track body, for one
+    coach's state vector y (n_y,), and the WheelsetVelocity class. The keywords include x_dot,
+    the wheelset's longitudinal velocity in the moving frame [m/s]: the forward speed of the
+    wheelset is V + x_dot (`evaluate_detailed`); without it ξ would differ from the fast
+    element's by x_dot/V (≈ 7e-4 in hunting)."""
     from rail_env.contact.gap import WheelsetVelocity
     from rail_env.contact.geometry import WheelsetPose
 
@@ -86,8 +116,8 @@ def poses(model, y):
             td = y[n + a.dof[bt]:n + a.dof[bt] + 3]
         q, v = y[d:d + 6], y[n + d:n + d + 6]
         pose = WheelsetPose(y=q[1] - t[0] + a.wr_r0 * t[2], z=q[2] - t[1], roll=q[3] - t[2], yaw=q[5])
-        out.append((pose, dict(y_dot=v[1] - td[0], z_dot=v[2] - td[1], roll_rate=v[3] - td[2], yaw_rate=v[5],
-                               chi_dot=v[4])))
+        out.append((pose, dict(x_dot=v[0], y_dot=v[1] - td[0], z_dot=v[2] - td[1], roll_rate=v[3] - td[2],
+                               yaw_rate=v[5], chi_dot=v[4])))
     return out, WheelsetVelocity
 
 
@@ -105,7 +135,8 @@ def evaluate_detailed(model, y, speed, grid=GRID, mu=None):
     pm = np.zeros((n_ws, 2))
     sols = {}
     for i, (pose, vel) in enumerate(pv):
-        velocity = WV(V=float(speed), **{k: float(x) for k, x in vel.items()})
+        vel = dict(vel)
+        velocity = WV(V=float(speed + vel.pop("x_dot")), **{k: float(x) for k, x in vel.items()})
         for s in range(2):
             F[i, s], T[i, s], P[i, s], pm[i, s], sols[(i, s)] = wheel_detailed(track, pose, velocity, s, mu, model.material,
                                                                       grid)
