@@ -76,6 +76,7 @@ class MbsPlant:
         self._i_bg = {c: np.array([dof(f"bogie{j}", c) for j in range(2)]) for c in ("y", "roll", "yaw")}
         self._i_cb = {c: dof("carbody", c) for c in ("y", "yaw")}
         self._bogie_of = np.array([0, 0, 1, 1])
+        self._x_ws = np.array([m.bodies[m.body_index(f"wheelset{i}")].position[0] for i in range(4)])
         p = m.parameters
         self._dx = np.array([p.semi_wheelbase, -p.semi_wheelbase] * 2)  # wheelset x − bogie x [m]
         self._dz = p.axle_height - p.bogie_cog_height  # wheelset centre below the bogie CoG [m]
@@ -174,6 +175,15 @@ class MbsPlant:
 
     def wheelset_yaw(self):
         return self._q()[:, self._i_ws_yaw]
+
+    def contact_position(self):
+        """(N, 4, 2, 3) position of each wheel's heaviest contact patch [m]: x of its wheelset in
+        the coach frame, y on the rail head in the track frame (0 where the wheel does not
+        touch), z = 0 at the top of rail."""
+        pos = np.zeros((self.num_envs, 4, 2, 3))
+        pos[..., 0] = self._x_ws[None, :, None]
+        pos[..., 1] = self.out.contact_lateral
+        return pos
 
     def contact_force(self):
         return self.out.contact_force

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_U, O_YQ
+from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_U, O_YC, O_YQ
 from rail_env.mbs.integrators import advance, advance_serial
 from rail_env.mbs.model import Model, State
 
@@ -78,6 +78,12 @@ class StepOutput:
     def max_pressure(self) -> np.ndarray:
         """(N, n_ws, 2) peak (Hertz) pressure of each wheel [Pa]."""
         return self.wheel[..., O_PMAX]
+
+    @property
+    def contact_lateral(self) -> np.ndarray:
+        """(N, n_ws, 2) lateral position of each wheel's heaviest contact patch in the track frame,
+        from the track centre line (y left) [m]; 0 where the wheel does not touch."""
+        return self.wheel[..., O_YC]
 
     @property
     def wheel_offset(self) -> np.ndarray:

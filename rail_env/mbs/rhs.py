@@ -15,7 +15,7 @@ from rail_env.mbs.forces.actuators import actuator_forces
 from rail_env.mbs.forces.bump_stop import bump_stop_energy, bump_stop_forces
 from rail_env.mbs.forces.friction_yaw import friction_yaw_forces
 from rail_env.mbs.forces.spring_damper import spring_damper_energy, spring_damper_forces
-from rail_env.mbs.forces.wheel_rail import wheel_rail_energy, wheel_rail_forces
+from rail_env.mbs.forces.wheel_rail import N_OUT, wheel_rail_energy, wheel_rail_forces
 from rail_env.mbs.forces.yaw_damper import yaw_damper_energy, yaw_damper_forces
 
 
@@ -24,7 +24,7 @@ def _work(A):
     """Per-coach scratch tuple: Q (n_q,), wheel (n_ws, 2, N_OUT), branch (n_ws, 2, n_branch, 4),
     yaw-damper stroke and force (n_yd,), contact scratch (n_branch, 4)."""
     n_ws = A.wr_ws.shape[0]
-    return (np.zeros(A.n_q), np.zeros((n_ws, 2, 15)), np.zeros((n_ws, 2, A.wr_table.shape[1], 4)),
+    return (np.zeros(A.n_q), np.zeros((n_ws, 2, N_OUT)), np.zeros((n_ws, 2, A.wr_table.shape[1], 4)),
             np.zeros(A.n_yd), np.zeros(A.n_yd), np.zeros((A.wr_table.shape[1], 4)))
 
 

@@ -62,6 +62,29 @@ def test_recorded_fields_real_plant(tmp_path):
     assert (p * dA[None, :]).sum() == pytest.approx(N, rel=0.02)
 
 
+@needs_step
+def test_recorded_contact_points_lie_on_the_rail_heads(tmp_path):
+    """The 3-D view's contact points are the model's patches: x of each wheelset, y on the head of
+    its rail — within the UIC60 head (72 mm wide, centred about 0.75 m from the track centre line
+    at 1435 mm gauge, EN 13674-1) and following the wheelset's lateral shift."""
+    path = tmp_path / "points.rrd"
+    env = RerunRecorder(HuntingEnv(**REAL), path)
+    env.reset(seed=0)
+    for _ in range(40):
+        env.step(np.zeros(4))
+    plant = env.unwrapped.batch.plant
+    expected = plant.contact_position()[0]
+    env.close()
+    name, value = [(n, v) for _, n, v in read_rrd(path)["/scene/contact/points"] if "positions" in n.lower()][-1]
+    pts = np.asarray(value, float).reshape(4, 2, 3)
+    np.testing.assert_allclose(pts, expected, atol=1e-6)
+    np.testing.assert_allclose(pts[..., 0], plant._x_ws[:, None] * np.ones((4, 2)))
+    left, right = pts[:, 0, 1], pts[:, 1, 1]
+    assert np.all((left > 0.75 - 0.05) & (left < 0.75 + 0.05)), left
+    assert np.all((right < -0.75 + 0.05) & (right > -0.75 - 0.05)), right
+    assert np.ptp(left) > 1e-3  # the points move with the hunting wheelsets (not fixed tape circles)
+
+
 def test_vector_recorder_follows_member(double_plant, tmp_path):
     """Member 1 of a vector env: its lateral displacement series is the member's own, and an
     autoreset logs the final step (from final_info) then the new start, on a continuing timeline."""

@@ -53,8 +53,9 @@ from rail_env.mbs.forces.wheel_rail_table import (N_FAST_FIELDS, X_A1, X_B1, X_C
                                                   X_SIN_C)
 
 # per-wheel outputs (n_ws, 2, N_OUT)
-O_FX, O_FY, O_FZ, O_P, O_N, O_YQ, O_PMAX, O_U, O_NCONTACT, O_XI, O_ETA, O_PHI, O_TX, O_TY, O_TZ = range(15)
-N_OUT = 15
+(O_FX, O_FY, O_FZ, O_P, O_N, O_YQ, O_PMAX, O_U, O_NCONTACT, O_XI, O_ETA, O_PHI, O_TX, O_TY, O_TZ,
+ O_YC) = range(16)
+N_OUT = 16
 _SIXTH = 1.0 / 6.0
 _TWELFTH = 1.0 / 12.0
 
@@ -173,7 +174,8 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
     V: running speed [m/s]; mu: friction coefficient [-]. Writes per wheel (n_ws, 2, N_OUT) into ``out``: force of the rail on
     the wheel in the track frame [N], frictional power [W], normal force [N], Y/Q [-], peak
     pressure [Pa], u [m], number of touching patches, creepages of the heaviest patch, the creep
-    (tangential) force on the wheel in the track frame [N]; per branch
+    (tangential) force on the wheel in the track frame [N], the lateral position of the heaviest
+    patch in the track frame (from the centre line, y left) [m]; per branch
     (n_ws, 2, n_branch, 4): N [N], a, b [m], p0 [Pa] into ``branch_out``; scr (n_branch, 4)
     scratch.
     """
@@ -212,6 +214,7 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
             ncont = 0.0
             nbest = 0.0
             xib, etab, phib = 0.0, 0.0, 0.0
+            ycb = 0.0
             tx_t, ty_t, tz_t = 0.0, 0.0, 0.0
             _scan(tab, u0, du, u, phl, psl, zrel, scr)  # pass 1: gaps and levers of all branches
             for k in range(nb):
@@ -278,6 +281,7 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
                 if N > nbest:
                     nbest = N
                     xib, etab, phib = xi, eta, phi
+                    ycb = yt + sig * ell  # the patch on the rail head, track frame
                 branch_out[i, s, k, 0] = N
                 branch_out[i, s, k, 1] = a
                 branch_out[i, s, k, 2] = b
@@ -297,6 +301,7 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
             out[i, s, O_TX] = tx_t
             out[i, s, O_TY] = ty_t
             out[i, s, O_TZ] = tz_t
+            out[i, s, O_YC] = ycb
 
 
 @njit(cache=True)
