@@ -71,7 +71,6 @@ class Arrays(NamedTuple):
     wr_u0: float
     wr_du: float
     wr_r0: float
-    wr_mu: float
     wr_G: float
     wr_creep: int
     wr_nx: int
@@ -81,8 +80,8 @@ class Arrays(NamedTuple):
     n_fr: int
     n_act: int
     bound: np.ndarray  #: (n_y,) |y_i| above this counts as divergence
-    nadal_limit: float  #: Y/Q limit [-] at the model's friction coefficient
-    nadal_tan: float  #: tan of the steepest flange angle of the table: Nadal (tanα − μ)/(1 + μ tanα)
+    nadal_tan: float  #: tan α of the steepest flange angle of the table; Nadal's Y/Q limit at the
+    #: member's μ is (tanα − μ)/(1 + μ tanα) (friction is a State, so the limit is not stored)
     nadal_time: float  #: time above the limit that counts as derailment [s]
     u_climb: float  #: lateral wheel offset u [m] beyond which the flange has climbed
     wr_merge: float  #: touching branches closer than this [m] are one patch (the deeper is kept)
@@ -184,6 +183,10 @@ class State:
         return [REASONS[int(r)] for r in self.reason]
 
 
+#: the fields of `State` that hold one row per member (batch axis first)
+MEMBER_FIELDS = ("y", "t", "speed", "speed_rate", "nadal_timer", "derailed", "diverged", "reason", "mu")
+
+
 def build_model(parameters: VehicleParameters | None = None, track: TrackParameters | None = None, *,
                 vehicle: str = "coach", contact: str = "fast", creep: str = "hybrid",
                 action_mode: str = "none", geometry=None, dt: float = 5e-4, axle_load: float | None = None,
@@ -276,15 +279,13 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     if fastsim_grid is None:
         fastsim_grid = (4, 4) if creep == "hybrid" else (10, 10)
     nx, ny = fastsim_grid
-    mu = p.friction_coefficient
     # Nadal's limit for the steepest flange angle of the table (EN 14363 uses 0.8 in service;
     # the physical limit is the one that matters for a flag called "derailed")
     amax = float(np.max(np.abs(table[..., F_ANGLE][table[..., F_VALID] > 0.5])))
-    nadal = (math.tan(amax) - mu) / (1.0 + mu * math.tan(amax))
     arrs.update(wr_ws=ws, wr_track=np.array(topo.tracks, dtype=np.int64), wr_table=table, wr_u0=u0, wr_du=du,
-                wr_r0=p.wheel_radius, wr_mu=mu, wr_G=material.G, wr_creep=CREEP_LAWS[creep],
+                wr_r0=p.wheel_radius, wr_G=material.G, wr_creep=CREEP_LAWS[creep],
                 wr_nx=int(nx), wr_ny=int(ny), n_q=n_q, n_yd=n_yd, n_fr=n_fr, n_act=n_act, bound=bound,
-                nadal_limit=nadal, nadal_tan=math.tan(amax), nadal_time=0.05, u_climb=u0 + (table.shape[0] - 1) * du - du,
+                nadal_tan=math.tan(amax), nadal_time=0.05, u_climb=u0 + (table.shape[0] - 1) * du - du,
                 wr_merge=merge_distance, creep_rate=_creep_rate(table, u0, du, wheel_load, material, p))
     arrays = Arrays(**arrs)
     # static Hertz approach on the branch that touches at u = 0
@@ -401,7 +402,7 @@ def reset_members(state: State, mask, new: State) -> State:
     sel = slice(None) if new.n == state.n else np.arange(new.n)
     if new.n not in (state.n, int(mask.sum())):
         raise ValueError(f"new: expected {state.n} or {int(mask.sum())} members, got {new.n}")
-    for f in ("y", "t", "speed", "speed_rate", "nadal_timer", "derailed", "diverged", "reason", "mu"):
+    for f in MEMBER_FIELDS:
         src = getattr(new, f)
         if f == "mu" and (src is None or state.mu is None):
             continue  # filled with the model's μ by `step`
