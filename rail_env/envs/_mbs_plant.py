@@ -14,7 +14,7 @@ import numpy as np
 from rail_env.envs._plant import SENSORS, PlantOptions
 from rail_env.mbs import dynamics
 from rail_env.mbs.forces.wheel_rail import O_ETA, O_PHI, O_XI
-from rail_env.mbs.model import build_model, reset_members, static_state
+from rail_env.mbs.model import MEMBER_FIELDS, build_model, reset_members, static_state
 from rail_env.mbs.parameters import TrackParameters, VehicleParameters
 
 #: build_model keywords that model_options may set besides the parameter fields
@@ -126,10 +126,9 @@ class MbsPlant:
             return
         s, o = self.state, self.out
         idx = np.flatnonzero(members)
-        fields = ("y", "t", "speed", "speed_rate", "nadal_timer", "derailed", "diverged", "reason", "mu")
-        sub = dataclasses.replace(s, **{f: getattr(s, f)[idx] for f in fields})
+        sub = dataclasses.replace(s, **{f: getattr(s, f)[idx] for f in MEMBER_FIELDS})
         res = dynamics.step(self.model, sub, command[idx], n_sub)
-        for f in fields:
+        for f in MEMBER_FIELDS:
             getattr(s, f)[idx] = getattr(sub, f)
         for f in ("wheel", "branch", "frictional_power", "yaw_damper_stroke", "yaw_damper_force",
                   "yaw_damper_line_stroke", "acceleration"):
