@@ -43,6 +43,10 @@ from rail_env.contact.material import Material
 from rail_env.contact._box import FASTMATH, box_displacement, flip_y, product, source_windows
 
 
+#: fewest elements a loaded patch must span along x and along y for a meaningful pressure
+MIN_ELEMENTS_ACROSS = 5
+
+
 @dataclass(frozen=True)
 class NormalSolution:
     """Solution of the normal contact problem on a (nx, ny) grid."""
@@ -71,6 +75,13 @@ class NormalSolution:
     @property
     def shape(self) -> tuple[int, int]:
         return self.pressure.shape
+
+    @property
+    def resolved(self) -> bool:
+        """The loaded area spans at least MIN_ELEMENTS_ACROSS elements along x and along y (or
+        there is none); solve_normal warns otherwise."""
+        nxs, nys, _ = _extent(self.pressure)
+        return not 0 < min(nxs, nys) < MIN_ELEMENTS_ACROSS
 
 
 # ---------------------------------------------------------------- conjugate gradients (default)
@@ -707,7 +718,7 @@ def solve_normal(gap, dx, dy, material: Material | None = None, *, force=None, a
                       f"(relative change {eps:.2e} > tol {tol:.1e})", RuntimeWarning, stacklevel=2)
     contact = p > 0.0
     nxs, nys, edge = _extent(p)
-    if 0 < min(nxs, nys) < 5:
+    if 0 < min(nxs, nys) < MIN_ELEMENTS_ACROSS:
         _warn_resolution(nxs, nys, dx, dy)
     if edge:
         warnings.warn("solve_normal: the contact area reaches the edge of the grid; enlarge the "
@@ -736,7 +747,7 @@ def _extent(p):
     return rows, cols.sum(), edge
 
 
-def _warn_resolution(nxs, nys, dx, dy, minimum: int = 5):
+def _warn_resolution(nxs, nys, dx, dy, minimum: int = MIN_ELEMENTS_ACROSS):
     warnings.warn(f"solve_normal: the contact patch spans only {nxs} × {nys} elements "
                   f"(dx = {dx:.3g} m, dy = {dy:.3g} m); at least {minimum} across are needed "
                   "for a meaningful pressure — refine the grid", RuntimeWarning, stacklevel=3)

@@ -32,29 +32,23 @@ def wheel_detailed(track, pose, velocity, side, mu, material, grid=GRID):
     (PatchGeometry, NormalSolution, TangentialSolution)). No contact gives zeros.
 
     Narrow patches (flange root, flange) are solved again on a finer grid (grid/2, then grid/4)
-    until every loaded patch spans at least MIN_ACROSS elements in both directions — the
-    resolution below which the grid solvers' pressure is not meaningful."""
+    until every loaded patch is resolved (`NormalSolution.resolved`: at least
+    MIN_ELEMENTS_ACROSS elements in both directions, below which the grid solvers' pressure is
+    not meaningful)."""
     import warnings
 
-    grids = (grid, grid / 2, grid / 4)
-    for n, g in enumerate(grids):
-        last = n == len(grids) - 1
-        with warnings.catch_warnings():
-            if not last:  # a coarse attempt that is refined anyway need not warn
-                warnings.simplefilter("ignore", RuntimeWarning)
+    for g in (grid, grid / 2):
+        with warnings.catch_warnings():  # a coarse attempt that is refined anyway need not warn
+            warnings.simplefilter("ignore", RuntimeWarning)
             result, resolved = _wheel_on_grid(track, pose, velocity, side, mu, material, g)
-        if resolved or last:
+        if resolved:
             return result
-    raise AssertionError("unreachable")
-
-
-#: fewest elements a loaded patch must span in x and in y before the wheel is solved on a finer grid
-MIN_ACROSS = 5
+    return _wheel_on_grid(track, pose, velocity, side, mu, material, grid / 4)[0]
 
 
 def _wheel_on_grid(track, pose, velocity, side, mu, material, g):
     """`wheel_detailed` on one grid size g [m]; returns (result, resolved) — resolved: every loaded
-    patch spans at least MIN_ACROSS elements (a grid too coarse for the gap field counts as not
+    patch is (`NormalSolution.resolved`; a grid too coarse for the gap field counts as not
     resolved)."""
     from rail_env.contact.gap import contact_patches
     from rail_env.contact.normal import solve_normal
@@ -79,9 +73,7 @@ def _wheel_on_grid(track, pose, velocity, side, mu, material, g):
         ns = solve_normal(pg.gap, pg.dx, pg.dy, material, approach=pg.approach)
         if ns.force <= 0.0:
             continue
-        c = ns.contact
-        if min(int(c.any(axis=1).sum()), int(c.any(axis=0).sum())) < MIN_ACROSS:
-            resolved = False
+        resolved = resolved and ns.resolved
         # x, y: the spin slip and Mz are about the patch origin, not the (off-centre) grid centre
         ts = solve_tangential(ns, creepage=pg.creepage, mu=mu, velocity=pg.speed, material=material,
                               x=pg.x, y=pg.y)
