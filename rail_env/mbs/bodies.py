@@ -41,6 +41,12 @@ DOF_NAMES = {
 }
 GROUND = -1
 
+#: dtype of the coordinate indices in the kernels' sparse maps. Unsigned, because numba indexes
+#: with a signed integer loaded from memory only after a negative-index (wraparound) fix-up at
+#: every access; in the CSR suspension loop that fix-up and the register pressure it brings cost
+#: 60 % of the loop (0.43 -> 0.17 us per right-hand side, measured).
+INDEX = np.uint64
+
 
 @dataclass(frozen=True)
 class Body:
@@ -218,9 +224,10 @@ def rotation_row(kind, dof, parent_dof, n_q, b0, b1, axis):
 
 
 def pack_rows(rows, width=None):
-    """Pack a list of sparse rows [(j, c), ...] into fixed-width (n, W) index and value arrays."""
+    """Pack a list of sparse rows [(j, c), ...] into fixed-width (n, W) index and value arrays.
+    The indices are unsigned (`INDEX`)."""
     w = max([len(r) for r in rows] + [1]) if width is None else width
-    idx = np.zeros((len(rows), w), dtype=np.int64)
+    idx = np.zeros((len(rows), w), dtype=INDEX)
     val = np.zeros((len(rows), w))
     for i, r in enumerate(rows):
         for k, (j, c) in enumerate(r):

@@ -80,8 +80,12 @@ def rk4_step(A, y, V, Vdot, u, mu, dt, k1, k2, k3, k4, yt, w, e_fric, start):
             k = k4
             c = 1.0
         rhs_inline(A, yt, V + c * dt * Vdot, Vdot, u, mu, k, w)
-        if stage == 0:
-            start[:] = w[1]
+        if stage == 0:  # (element-wise: a slice assignment may allocate, and the loop runs without NRT)
+            wh = w[1]
+            for i in range(wh.shape[0]):
+                for j in range(wh.shape[1]):
+                    for m in range(wh.shape[2]):
+                        start[i, j, m] = wh[i, j, m]
         _acc_power(w[1], dt * (1.0 if stage == 0 or stage == 3 else 2.0) / 6.0, e_fric)
     h = dt / 6.0
     for i in range(n):
@@ -95,23 +99,19 @@ def _acc_power(wheel, h, e):
             e[i, j] += h * wheel[i, j, O_P]
 
 
+# The sub-step loop is compiled without numba's reference counting (_nrt=False; it allocates
+# nothing, the scratch comes from `_advance_one`). With it, every inlined call that passes the
+# model tuple A (~45 arrays) increments and decrements one atomic counter per array, which
+# perf sampling put at 28 % of the step, and the two threads of `advance` contend for those
+# counters (shared arrays): 2.9 -> 2.2 us per right-hand side, batch scaling 1.5 -> 1.8x.
 # error_model="numpy": a division by zero gives inf/nan, which the divergence check below turns
-# into a flagged member, instead of a ZeroDivisionError that would stop the whole batch
-@njit(cache=True, error_model="numpy")
-def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out, branch_out,
-                 stroke_out, force_out, acc_out, power_out):
-    """Advance one coach (friction coefficient mu); flags = [derailed, diverged, reason] (int64
-    (3,)). Returns nothing."""
+# into a flagged member, instead of a ZeroDivisionError that would stop the whole batch.
+@njit(cache=True, _nrt=False, error_model="numpy")
+def _substeps(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, k1, k2, k3, k4, yt, y0, w, start,
+              e_fric):
+    """The ``n_sub`` steps of `_advance_one` on preallocated scratch (k1..k4, yt, y0 (n_y,), w the
+    `_work` tuple, start (n_ws, 2, N_OUT), e_fric (n_ws, 2)); returns the number of steps done."""
     n_y = y.shape[0]
-    k1 = np.empty(n_y)
-    k2 = np.empty(n_y)
-    k3 = np.empty(n_y)
-    k4 = np.empty(n_y)
-    yt = np.empty(n_y)
-    y0 = np.empty(n_y)
-    w = _work(A)
-    start = np.zeros(wheel_out.shape)
-    e_fric = np.zeros(power_out.shape)
     n_fr0 = 2 * A.n_q + A.n_yd
     done = 0
     nadal = (A.nadal_tan - mu) / (1.0 + mu * A.nadal_tan)  # Nadal's limit at this friction
@@ -121,7 +121,8 @@ def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out
         Vd = rate[0]
         if V + Vd * dt < V_MIN:
             Vd = 0.0
-        y0[:] = y
+        for i in range(n_y):
+            y0[i] = y[i]
         # creep damping grows as 1/V: sub-divide the step at low speed so that λ h <= 1.5
         n_in = int(np.ceil(A.creep_rate * dt / (1.5 * max(V, V_MIN))))
         h = dt / n_in
@@ -137,7 +138,8 @@ def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out
                 bad = 2
                 break
         if bad:
-            y[:] = y0
+            for i in range(n_y):
+                y[i] = y0[i]
             flags[1] = 1
             flags[2] = bad
             break
@@ -159,7 +161,23 @@ def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out
                     elif wheel[i, j, O_U] > A.u_climb:
                         flags[0] = 1
                         flags[2] = 4
+    return done
+
+
+@njit(cache=True, error_model="numpy")
+def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out, branch_out,
+                 stroke_out, force_out, acc_out, power_out):
+    """Advance one coach (friction coefficient mu); flags = [derailed, diverged, reason] (int64
+    (3,)). Returns nothing."""
+    n_y = y.shape[0]
+    k = np.empty((6, n_y))  # k1..k4, the stage state, the state at the start of a step
+    w = _work(A)
+    start = np.zeros(wheel_out.shape)
+    e_fric = np.zeros(power_out.shape)
+    done = _substeps(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, k[0], k[1], k[2], k[3], k[4],
+                     k[5], w, start, e_fric)
     # outputs at the end state
+    k1 = k[0]
     rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, k1, w)
     wheel_out[:] = w[1]
     branch_out[:] = w[2]

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from rail_env.mbs.bodies import jacobian_rows, pack_rows, rotation_row  # noqa: F401
+from rail_env.mbs.bodies import INDEX, jacobian_rows, pack_rows, rotation_row  # noqa: F401
 
 
 def translational_rows(elements, kin):
@@ -57,9 +57,9 @@ def build(elements, rot_elements, kin):
     K = B.T @ (k[:, None] * B)
     Cm = B.T @ (c[:, None] * B)
     pattern = (K != 0.0) | (Cm != 0.0)
-    ptr = np.concatenate([[0], np.cumsum(pattern.sum(axis=1))]).astype(np.int64)
+    ptr = np.concatenate([[0], np.cumsum(pattern.sum(axis=1))]).astype(INDEX)
     r_idx, c_idx = np.nonzero(pattern)
-    return {"sd_ptr": ptr, "sd_col": c_idx.astype(np.int64), "sd_K": K[r_idx, c_idx].copy(),
+    return {"sd_ptr": ptr, "sd_col": c_idx.astype(INDEX), "sd_K": K[r_idx, c_idx].copy(),
             "sd_C": Cm[r_idx, c_idx].copy(), "sd_f0": B.T @ f0}
 
 
