@@ -63,7 +63,9 @@ _TWELFTH = 1.0 / 12.0
 @njit(cache=True, inline="always")
 def _locate(n_u, u0, du, u):
     """Row i0 and weight w of u on the grid (clamped to the table)."""
-    x = (u - u0) / du
+    # times the reciprocal: 1/du is loop-invariant and hoisted, a division is 4 times the latency
+    # on this lookup's dependency chain (the branch scan is latency-bound)
+    x = (u - u0) * (1.0 / du)
     i0 = int(math.floor(x))
     if i0 < 0:
         i0 = 0
@@ -112,12 +114,12 @@ def _branch_gap(tab, n_u, u0, du, u, phl, psl, zrel, k):
 @njit(cache=True, inline="always")
 def _law(tab, i1, w1, k, dv):
     """((δ_v/δ₁)^e, (δ_v/δ₁)^(e/3), e): the factor of the calibrated normal law on Hertz'
-    K_v δ_v^1.5, its cube root (for N^(1/3)), and e — one logarithm for both."""
+    K_v δ_v^1.5, its cube root (for N^(1/3)), and e — one logarithm and one exponential for both."""
     e = _f(tab, i1, w1, k, X_EXP)
     if e == 0.0:
         return 1.0, 1.0, 0.0
-    lg = e * math.log(dv / _f(tab, i1, w1, k, X_D1))
-    return math.exp(lg), math.exp(lg * (1.0 / 3.0)), e
+    t3 = math.exp(e * math.log(dv / _f(tab, i1, w1, k, X_D1)) * (1.0 / 3.0))
+    return t3 * t3 * t3, t3, e
 
 
 @njit(cache=True, inline="always")
