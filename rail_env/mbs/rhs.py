@@ -39,7 +39,10 @@ def gyroscopic(A, v, Q):
         Q[d + 5] -= h * v[d + 3]
 
 
-@njit(cache=True, error_model="numpy")
+# without reference counting (it allocates nothing): a call that passes the model tuple A would
+# otherwise increment and decrement an atomic counter per array, contended between the threads
+# of a batch (`integrators`)
+@njit(cache=True, _nrt=False, error_model="numpy")
 def rhs(A, y, V, Vdot, u, mu, ydot, w):
     """ẏ into ``ydot`` for the state ``y`` (n_y,), speed V [m/s] and its rate Vdot [m/s²],
     actuator commands u (n_act,), wheel–rail friction coefficient mu [-]; w: scratch tuple
