@@ -41,10 +41,13 @@ from rail_env.contact.kalker import kalker_kernel, kalker_table
 from rail_env.contact.material import Material
 
 #: LLVM fast-math flags of the creep-law kernels (FASTSIM here, Polach in rail_env.mbs.forces.creep):
-#: reassociation, reciprocals, contraction and approximate functions, but NOT the no-NaN/no-Inf
-#: assumptions — a NaN stays a NaN, so a bad state is still caught by the integrator's divergence
-#: check (measured: the coach's right-hand side ≈ 6 % faster)
-FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+#: reciprocals, contraction and approximate functions, but NOT the no-NaN/no-Inf assumptions — a
+#: NaN stays a NaN, so a bad state is still caught by the integrator's divergence check — and NOT
+#: reassociation: with "reassoc" and "arcp" together the kernel compiled in a fresh process and the
+#: same kernel loaded from numba's cache gave results differing by 1e-14 (measured), which the
+#: hunting limit cycle amplifies into different trajectories, so a first run after installation
+#: did not repeat (tests/contact/test_fastsim.py). Without it the coach is as fast (measured).
+FASTMATH = {"nsz", "arcp", "contract", "afn"}
 _BOUNDS = {"elliptic": 0, "parabolic": 1}
 
 

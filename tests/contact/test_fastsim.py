@@ -71,3 +71,29 @@ def test_bad_input():
         fastsim(A, B, creepage=(np.nan, 0, 0), force=F, mu=MU, velocity=V)
     z = fastsim(A, B, creepage=(1e-3, 0, 0), force=0.0, mu=MU, velocity=V)
     assert z.force.tolist() == [0.0, 0.0] and not z.contact.any()
+
+
+_REPEAT = """
+import hashlib, numpy as np
+from rail_env.contact.fastsim import fastsim_kernel
+rng = np.random.default_rng(0)
+h = hashlib.sha256()
+for x in rng.uniform((2e-3, 1e-3, -4e-3, -6e-3, -2.0, 1e4), (8e-3, 4e-3, 4e-3, 6e-3, 2.0, 8e4), (300, 6)):
+    h.update(np.array(fastsim_kernel(*x, 0.3, 8e10, 4.0, 3.7, 1.5, 4, 4, 100.0)).tobytes())
+print(h.hexdigest())
+"""
+
+
+def test_compiled_and_cached_kernels_agree_bitwise(tmp_path):
+    # the first run after installation compiles, later runs load numba's cache: both must give
+    # the same bits, or a chaotic simulation (hunting) does not repeat from one run to the next
+    # (it did not with the "reassoc" fast-math flag; see FASTMATH)
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    runs = [subprocess.run([sys.executable, "-c", _REPEAT], env=env, capture_output=True, text=True,
+                           check=True).stdout.strip() for _ in range(2)]
+    assert any(tmp_path.rglob("*.nbi")), "the first run should have written numba's cache"
+    assert runs[0] == runs[1]
