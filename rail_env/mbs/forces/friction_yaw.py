@@ -53,7 +53,7 @@ def friction_yaw_forces(A, q, v, z, zdot, Q):
 @njit(cache=True, inline="always")
 def project(A, z):
     """Keep |σ0 z| ≤ M0 after an integrator step (removes the O(dt⁵) overshoot). Inlined into the
-    step loop: a call that passes the model tuple A costs a reference count per array (≈ 2 µs)."""
+    step loop (`integrators._substeps`, which runs without reference counting)."""
     for i in range(z.shape[0]):
         M0, s0 = A.fr_par[i, 0], A.fr_par[i, 1]
         lim = M0 / s0 if s0 > 0.0 else 0.0
