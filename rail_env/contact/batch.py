@@ -27,7 +27,7 @@ from rail_env.contact.influence import influence_coefficients
 from rail_env.contact.kalker import kalker_kernel, kalker_table
 from rail_env.contact.material import Material
 from rail_env.contact.normal import SMALL_BOX, _bccg_boxed_direct, _fifth, _start
-from rail_env.contact.tangential import _gs_tangential
+from rail_env.contact.tangential import _gs_tangential, _outputs
 
 
 # ------------------------------------------------------------------------------ FASTSIM batch
@@ -165,24 +165,12 @@ def _contact_one(k, table_n, axx, ayy, axy, gap, dx, dy, force, lo, xi, eta, phi
     S = np.zeros((2, nx, ny))
     itt, epst = _gs_tangential(axx, ayy, axy, W, tk, slipping, bound, contact, on, tol_t,
                                max_t, 0.7, S)
-    # forces, moment, frictional power (S from the sweeps' last local updates)
-    Fx = 0.0
-    Fy = 0.0
-    Mz = 0.0
-    P = 0.0
-    for i in range(nx):
-        for j in range(ny):
-            if not contact[i, j]:
-                continue
-            Fx += tk[0, i, j] * dA
-            Fy += tk[1, i, j] * dA
-            Mz += (x[i] * tk[1, i, j] - y[j] * tk[0, i, j]) * dA
-            if slipping[i, j]:
-                pw = -(tk[0, i, j] * S[0, i, j] + tk[1, i, j] * S[1, i, j]) * V[k] / dx
-                if pw > 0.0:
-                    P += pw * dA
-    out[k, 0] = Fx
-    out[k, 1] = Fy
+    # forces, moment, frictional power (S from the sweeps' last local updates): the
+    # single-contact solver's reduction, without its fields
+    F = np.empty(2)
+    Mz, P = _outputs(tk, S, slipping, bound, contact, x, y, dA, V[k] / dx, None, None, F)
+    out[k, 0] = F[0]
+    out[k, 1] = F[1]
     out[k, 2] = Mz
     out[k, 3] = P
     out[k, 4] = d

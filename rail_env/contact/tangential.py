@@ -506,7 +506,8 @@ def _rigid_slip(W, xi, eta, phi, x, y, q):
 @njit(cache=True)
 def _outputs(tau, S, slipping, bound, contact, x, y, dA, rate, sv, pd, F):
     """slip area (in place: slipping ∧ contact ∧ bound > 0), slip velocity sv = S·rate there,
-    power density −τ·sv ≥ 0 there, force F = Σ τ dA; returns (Mz, P)."""
+    power density −τ·sv ≥ 0 there, force F = Σ τ dA; returns (Mz, P). sv, pd may be None (the
+    batch solver, which keeps no fields: numba prunes those stores at compile time)."""
     nx, ny = bound.shape
     fx = 0.0
     fy = 0.0
@@ -529,9 +530,10 @@ def _outputs(tau, S, slipping, bound, contact, x, y, dA, rate, sv, pd, F):
                 s0 = 0.0
                 s1 = 0.0
                 d = 0.0
-            sv[0, i, j] = s0
-            sv[1, i, j] = s1
-            pd[i, j] = d
+            if sv is not None:
+                sv[0, i, j] = s0
+                sv[1, i, j] = s1
+                pd[i, j] = d
             pw += d
     F[0] = fx * dA
     F[1] = fy * dA
