@@ -53,8 +53,8 @@ def rhs(A, y, V, Vdot, u, mu, ydot, w):
 
 @njit(cache=True, inline="always")
 def rhs_inline(A, y, V, Vdot, u, mu, ydot, w):
-    """`rhs`, inlined into the integrator's single call site: the model arrays A (a tuple of
-    ~50 arrays) are then not copied and reference-counted at every evaluation."""
+    """`rhs`, inlined into the integrator's single call site (`integrators.rk4_step`): a call
+    would pass the ~50 model arrays A, each as a struct of arguments, at every evaluation."""
     n = A.n_q
     q = y[:n]
     v = y[n:2 * n]
