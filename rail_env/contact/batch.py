@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit, prange
 
 from rail_env import _validation as v
-from rail_env.contact.fastsim import _fastsim_core
+from rail_env.contact.fastsim import fastsim_grid_kernel, grid_constants
 from rail_env.contact.hertz import hertz_kernel
 from rail_env.contact.influence import influence_coefficients
 from rail_env.contact.kalker import kalker_kernel, kalker_table
@@ -33,7 +33,7 @@ from rail_env.contact.tangential import _gs_tangential, _outputs
 # ------------------------------------------------------------------------------ FASTSIM batch
 
 @njit(cache=True)
-def _fastsim_one(m, A, B, force, xi, eta, phi, mu, V, e_star, G, table, nx, ny, out):
+def _fastsim_one(m, A, B, force, xi, eta, phi, mu, V, e_star, G, table, grid, out):
     """out[m] = (Fx, Fy, Mz, P, a, b, p0) for contact m; zero force gives zeros."""
     if force[m] <= 0.0:
         for k in range(7):
@@ -41,8 +41,8 @@ def _fastsim_one(m, A, B, force, xi, eta, phi, mu, V, e_star, G, table, nx, ny, 
         return
     a, b, p0, _ = hertz_kernel(A[m], B[m], force[m], e_star)
     C11, C22, C23, _c33 = kalker_kernel(a / b, table)
-    Fx, Fy, Mz, P = _fastsim_core(a, b, xi[m], eta[m], phi[m], force[m], mu[m], G, C11, C22, C23,
-                                  V[m], nx, ny, False, None, None, None, None, None, None)
+    Fx, Fy, Mz, P = fastsim_grid_kernel(a, b, xi[m], eta[m], phi[m], force[m], mu[m], G, C11, C22, C23,
+                                        grid, V[m])
     out[m, 0] = Fx
     out[m, 1] = Fy
     out[m, 2] = Mz
@@ -54,14 +54,16 @@ def _fastsim_one(m, A, B, force, xi, eta, phi, mu, V, e_star, G, table, nx, ny, 
 
 @njit(cache=True)
 def _fastsim_serial(A, B, force, xi, eta, phi, mu, V, e_star, G, table, nx, ny, out):
+    grid = grid_constants(nx, ny, False)
     for m in range(A.shape[0]):
-        _fastsim_one(m, A, B, force, xi, eta, phi, mu, V, e_star, G, table, nx, ny, out)
+        _fastsim_one(m, A, B, force, xi, eta, phi, mu, V, e_star, G, table, grid, out)
 
 
 @njit(cache=True, parallel=True)
 def _fastsim_parallel(A, B, force, xi, eta, phi, mu, V, e_star, G, table, nx, ny, out):
+    grid = grid_constants(nx, ny, False)
     for m in prange(A.shape[0]):
-        _fastsim_one(m, A, B, force, xi, eta, phi, mu, V, e_star, G, table, nx, ny, out)
+        _fastsim_one(m, A, B, force, xi, eta, phi, mu, V, e_star, G, table, grid, out)
 
 
 @dataclass(frozen=True)

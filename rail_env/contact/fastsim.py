@@ -67,14 +67,56 @@ def _fastsim_cell(px, py, h, wx, wy, bound, Lh):
     return qx, qy, 0.0, 0.0
 
 
+#: layout of a FASTSIM grid (`grid_constants`): header, then per step i, then per strip pair j
+G_NX, G_NY, G_NORM, G_HEAD = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def grid_constants(nx, ny, parabolic=False):
+    """FASTSIM's grid constants for nx steps × ny strips: a float64 array of
+    3 + 2 nx + 3 ⌈ny/2⌉ with the header (nx, ny, Σ bound weights), then per step i the node's
+    t_i = x/a(y) = 1 − (2i + 1)/nx and the bound's factor in x, sqrt(1 − t_i²) (elliptic) or
+    1 − t_i² (parabolic), then per strip pair j: y_j/b, sqrt(r_j) = a(y_j)/a with
+    r_j = 1 − y_j²/b², and the bound's factor in y, sqrt(r_j) or r_j.
+
+    They depend on the grid only, so the time integration builds them once per model
+    (`rail_env.mbs`) instead of taking ~20 square roots and divisions per call."""
+    npair = (ny + 1) // 2
+    g = np.empty(G_HEAD + 2 * nx + 3 * npair)
+    g[G_NX] = nx
+    g[G_NY] = ny
+    sx_sum = 0.0
+    for i in range(nx):
+        t = 1.0 - (2.0 * i + 1.0) / nx
+        g[G_HEAD + i] = t
+        g[G_HEAD + nx + i] = (1.0 - t * t) if parabolic else math.sqrt(1.0 - t * t)
+        sx_sum += g[G_HEAD + nx + i]
+    sy_sum = 0.0
+    for j in range(ny):
+        yb = -1.0 + (j + 0.5) * 2.0 / ny
+        r = 1.0 - yb * yb
+        # Δx_j ∝ a(y_j) = a sqrt(r): the strip's weight in the discrete integral
+        sy_sum += r * math.sqrt(r) if parabolic else r
+        if j < npair:
+            o = G_HEAD + 2 * nx + 3 * j
+            g[o] = yb
+            g[o + 1] = math.sqrt(r)
+            g[o + 2] = r if parabolic else math.sqrt(r)
+    # discrete integral of the unit bound over the unit-semi-axis patch: (2/nx) Σ_x · (2/ny) Σ_y
+    g[G_NORM] = (2.0 / nx) * sx_sum * (2.0 / ny) * sy_sum
+    return g
+
+
 @njit(cache=True, fastmath=FASTMATH)
-def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, parabolic,
-                  tx, ty, sx, sy, xs, ys):
-    """FASTSIM on ny strips × nx steps. Returns (Fx, Fy, Mz, power); unless the output arrays
-    are None the nodal traction [Pa], slip [-] and coordinates [m] are written into them
-    (nx, ny) (None: numba prunes the stores at compile time, nothing is allocated)."""
+def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, grid, tx, ty, sx, sy, xs, ys):
+    """FASTSIM on the grid ``grid`` (`grid_constants`). Returns (Fx, Fy, Mz, power); unless the
+    output arrays are None the nodal traction [Pa], slip [-] and coordinates [m] are written
+    into them (nx, ny) (None: numba prunes the stores at compile time, nothing is allocated)."""
     if force <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0, 0.0
+    nx = int(grid[G_NX])
+    ny = int(grid[G_NY])
+    npair = (ny + 1) // 2
     L1 = 8.0 * a / (3.0 * G * C11)
     L2 = 8.0 * a / (3.0 * G * C22)
     L3 = math.pi * a * math.sqrt(a / b) / (4.0 * G * C23)
@@ -82,21 +124,11 @@ def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, pa
     wn = math.sqrt(xi * xi + eta * eta + c * c * phi * phi)
     L = (L1 * abs(xi) + L2 * abs(eta) + L3 * c * abs(phi)) / wn if wn > 0.0 else L1
     # Peak of the pressure bound, scaled so that the discrete pressure sums exactly to the
-    # normal force (then full sliding saturates at μF exactly). With r = 1 − y²/b² and
+    # normal force (then full sliding saturates at μF exactly): with r = 1 − y²/b² and
     # t = x/a(y), p_n ∝ r^e (1 − t²)^e and Δx_j ∝ sqrt(r), so the discrete integral is a product
-    # of two short sums; e = 1/2 (elliptic) or 1 (parabolic).
+    # of two short sums (G_NORM); e = 1/2 (elliptic) or 1 (parabolic).
     dy = 2.0 * b / ny
-    inx = 1.0 / nx
-    sx_sum = 0.0
-    for i in range(nx):
-        t = 1.0 - (2.0 * i + 1.0) * inx
-        sx_sum += (1.0 - t * t) if parabolic else math.sqrt(1.0 - t * t)
-    sy_sum = 0.0
-    for j in range(ny):
-        y = -b + (j + 0.5) * dy
-        r = 1.0 - (y / b) ** 2
-        sy_sum += r * math.sqrt(r) if parabolic else r  # × sqrt(r) from Δx_j ∝ a(y)
-    mup = mu * force / ((2.0 * a * inx) * sx_sum * dy * sy_sum)  # μ p_max
+    mup = mu * force / (a * b * grid[G_NORM])  # μ p_max
     wy0 = eta / L2
     wphi = phi / L3
     wx0 = xi / L1
@@ -107,36 +139,38 @@ def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, pa
     # The strips y_j and y_(ny−1−j) = −y_j have the same length: they are swept together, two
     # independent recursions in one loop, so that the CPU overlaps their dependency chains (a
     # square root and a division per slipping element) — 1.8× faster at 5 × 5.
-    for j in range((ny + 1) // 2):
+    o_t = G_HEAD
+    o_g = G_HEAD + nx
+    for j in range(npair):
         j2 = ny - 1 - j
-        y1 = -b + (j + 0.5) * dy
-        r = 1.0 - (y1 / b) ** 2
-        sr = math.sqrt(r)
-        ay = a * sr  # half-length a(y) of both strips
-        dx = 2.0 * ay * inx
+        o = G_HEAD + 2 * nx + 3 * j
+        y1 = b * grid[o]
+        ay = a * grid[o + 1]  # half-length a(y) of both strips
+        dx = 2.0 * ay / nx
+        bound_j = mup * grid[o + 2]
+        L_dx = L / dx  # converts a traction change over one step into slip
         wx1 = wx0 - wphi * y1  # (ξ − φy)/L: constant along a strip
         wx2 = wx0 + wphi * y1
         p1x = p1y = p2x = p2y = 0.0
         f1x = f1y = m1 = e1 = 0.0
         f2x = f2y = m2 = e2 = 0.0
-        for i in range(1, nx + 1):
-            # nodes at the element centres x_i = a(y) − (i − ½)Δx (midpoint rule, exact for
+        for i in range(nx):
+            # nodes at the element centres x_i = a(y) − (i + ½)Δx (midpoint rule, exact for
             # the linear adhesion traction); the first step from the leading edge is Δx/2
-            h = 0.5 * dx if i == 1 else dx
-            t = 1.0 - (2.0 * i - 1.0) * inx
-            x = ay * t
+            h = 0.5 * dx if i == 0 else dx
+            Lh = 2.0 * L_dx if i == 0 else L_dx
+            x = ay * grid[o_t + i]
             # bound μ p_n at (x, ±y): 1 − x²/a² − y²/b² = r (1 − t²)
-            bound = mup * (r * (1.0 - t * t) if parabolic else sr * math.sqrt(1.0 - t * t))
+            bound = bound_j * grid[o_g + i]
             wy = wy0 + wphi * (x + 0.5 * h)  # ∫ φx/L3 over the step, exact for the linear term
-            Lh = L / h
             p1x, p1y, s1x, s1y = _fastsim_cell(p1x, p1y, h, wx1, wy, bound, Lh)
             f1x += p1x
             f1y += p1y
             m1 += x * p1y - y1 * p1x
             e1 -= p1x * s1x + p1y * s1y
             if tx is not None:
-                tx[i - 1, j], ty[i - 1, j], sx[i - 1, j], sy[i - 1, j] = p1x, p1y, s1x, s1y
-                xs[i - 1, j], ys[i - 1, j] = x, y1
+                tx[i, j], ty[i, j], sx[i, j], sy[i, j] = p1x, p1y, s1x, s1y
+                xs[i, j], ys[i, j] = x, y1
             if j2 != j:
                 p2x, p2y, s2x, s2y = _fastsim_cell(p2x, p2y, h, wx2, wy, bound, Lh)
                 f2x += p2x
@@ -144,8 +178,8 @@ def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, pa
                 m2 += x * p2y + y1 * p2x
                 e2 -= p2x * s2x + p2y * s2y
                 if tx is not None:
-                    tx[i - 1, j2], ty[i - 1, j2], sx[i - 1, j2], sy[i - 1, j2] = p2x, p2y, s2x, s2y
-                    xs[i - 1, j2], ys[i - 1, j2] = x, -y1
+                    tx[i, j2], ty[i, j2], sx[i, j2], sy[i, j2] = p2x, p2y, s2x, s2y
+                    xs[i, j2], ys[i, j2] = x, -y1
         dA = dx * dy
         Fx += (f1x + f2x) * dA
         Fy += (f1y + f2y) * dA
@@ -155,6 +189,14 @@ def _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, pa
 
 
 @njit(cache=True, fastmath=FASTMATH)
+def fastsim_grid_kernel(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, grid, V):
+    """``fastsim_kernel`` on a prebuilt grid (`grid_constants`): allocates nothing, for loops
+    (the time integration's right-hand side)."""
+    return _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, grid,
+                         None, None, None, None, None, None)
+
+
+@njit(cache=True)
 def fastsim_kernel(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, nx, ny, V):
     """FASTSIM with the elliptic traction bound (numba-callable).
 
@@ -163,10 +205,11 @@ def fastsim_kernel(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, nx, ny, V):
     C11, C22, C23: Kalker coefficients [-] (``kalker_kernel``); nx, ny: steps per strip and
     number of strips (e.g. 20, 20); V: rolling speed [m/s].
     Returns (Fx, Fy, Mz, power): forces [N] and moment about the normal [N m] exerted by the rail
-    on the wheel, frictional power ∫ −τ·s V dA ≥ 0 [W].
+    on the wheel, frictional power ∫ −τ·s V dA ≥ 0 [W]. Builds the grid at every call: in a
+    loop, build it once (`grid_constants`) and call `fastsim_grid_kernel`.
     """
-    return _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, False,
-                         None, None, None, None, None, None)
+    return fastsim_grid_kernel(a, b, xi, eta, phi, force, mu, G, C11, C22, C23,
+                               grid_constants(nx, ny, False), V)
 
 
 @njit(cache=True)
@@ -175,8 +218,8 @@ def fastsim_field_kernel(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, par
     """As ``fastsim_kernel`` but writes the nodal fields into the preallocated (nx, ny) arrays
     tx, ty [Pa], sx, sy [-], xs, ys [m]; nx, ny are taken from their shape."""
     nx, ny = tx.shape
-    return _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V, nx, ny, parabolic,
-                         tx, ty, sx, sy, xs, ys)
+    return _fastsim_core(a, b, xi, eta, phi, force, mu, G, C11, C22, C23, V,
+                         grid_constants(nx, ny, parabolic), tx, ty, sx, sy, xs, ys)
 
 
 def fastsim(a, b, *, creepage, force, mu, velocity, material: Material | None = None,

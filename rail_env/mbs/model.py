@@ -18,6 +18,7 @@ import numpy as np
 
 from rail_env import _validation as v
 from rail_env.constants import GRAVITY
+from rail_env.contact.fastsim import grid_constants
 from rail_env.contact.material import Material
 from rail_env.mbs import vehicle as _vehicle
 from rail_env.mbs.bodies import BOLSTER, DOF_NAMES, GROUND, RIGID6, TRACK3, WHEELSET
@@ -73,8 +74,7 @@ class Arrays(NamedTuple):
     wr_r0: float
     wr_G: float
     wr_creep: int
-    wr_nx: int
-    wr_ny: int
+    wr_fastsim: np.ndarray  #: FASTSIM's grid constants (rail_env.contact.fastsim.grid_constants), nx × ny steps
     n_q: int
     n_yd: int
     n_fr: int
@@ -284,7 +284,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     amax = float(np.max(np.abs(table[..., F_ANGLE][table[..., F_VALID] > 0.5])))
     arrs.update(wr_ws=ws, wr_track=np.array(topo.tracks, dtype=np.int64), wr_table=table, wr_u0=u0, wr_du=du,
                 wr_r0=p.wheel_radius, wr_G=material.G, wr_creep=CREEP_LAWS[creep],
-                wr_nx=int(nx), wr_ny=int(ny), n_q=n_q, n_yd=n_yd, n_fr=n_fr, n_act=n_act, bound=bound,
+                wr_fastsim=grid_constants(int(nx), int(ny), False), n_q=n_q, n_yd=n_yd, n_fr=n_fr, n_act=n_act, bound=bound,
                 nadal_tan=math.tan(amax), nadal_time=0.05, u_climb=u0 + (table.shape[0] - 1) * du - du,
                 wr_merge=merge_distance, creep_rate=_creep_rate(table, u0, du, wheel_load, material, p))
     arrays = Arrays(**arrs)

@@ -29,7 +29,7 @@ import math
 
 from numba import njit
 
-from rail_env.contact.fastsim import FASTMATH, fastsim_kernel
+from rail_env.contact.fastsim import FASTMATH, fastsim_grid_kernel
 
 CREEP_LAWS = {"polach": 0, "fastsim": 1, "hybrid": 2}
 #: contact angles [rad] between which the hybrid law blends Polach (below) into FASTSIM (above)
@@ -85,11 +85,12 @@ def polach(a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, k=0.0):
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def creep_forces(law, a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, V, nx, ny, k=0.0, sin_gamma=0.0):
+def creep_forces(law, a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, V, grid, k=0.0, sin_gamma=0.0):
     """Dispatch on ``law`` (CREEP_LAWS); returns (Fx, Fy, Mz, power). sin_gamma: sine of the
     contact angle (the hybrid law's switch). The hybrid's FASTSIM power is that of steady
     rolling from the energy balance −V (Fx ξ + Fy η + Mz φ), as Polach's (FASTSIM's own grid
-    sum over-estimates it: 1.4 × the detailed solver's on the flange against 0.94 ×)."""
+    sum over-estimates it: 1.4 × the detailed solver's on the flange against 0.94 ×). grid:
+    FASTSIM's grid constants (`rail_env.contact.fastsim.grid_constants`)."""
     w = 0.0  # weight of FASTSIM
     if law == 1:
         w = 1.0
@@ -101,7 +102,7 @@ def creep_forces(law, a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, V, nx, n
             w = (sg - _SIN_LO) / (_SIN_HI - _SIN_LO)
     fx1, fy1, mz1, p1 = 0.0, 0.0, 0.0, 0.0
     if w > 0.0:
-        fx1, fy1, mz1, p1 = fastsim_kernel(a, b, xi, eta, phi, N, mu, G, C11, C22, C23, nx, ny, V)
+        fx1, fy1, mz1, p1 = fastsim_grid_kernel(a, b, xi, eta, phi, N, mu, G, C11, C22, C23, grid, V)
         if law == 2:
             p1 = max(-V * (fx1 * xi + fy1 * eta + mz1 * phi), 0.0)
         if w >= 1.0:

@@ -251,7 +251,7 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
                 Fx, Fy, Mz, P = creep_forces(A.wr_creep, a, b, xi, eta, phi, N, mu, G,
                                              _f(tab, i1, w1, k, X_C11), _f(tab, i1, w1, k, X_C22),
                                              _f(tab, i1, w1, k, X_C23), _f(tab, i1, w1, k, X_C33),
-                                             V, A.wr_nx, A.wr_ny, _f(tab, i1, w1, k, X_KSPIN), sa)
+                                             V, A.wr_fastsim, _f(tab, i1, w1, k, X_KSPIN), sa)
                 # contact frame → side-local (ℓ, z) → track frame (tangential part yawed by ψ);
                 # the normal force N (−sin γ, cos γ) has the lateral part −N_v tan γ = N_v g'(u)
                 fl = -N * sa + Fy * ca
