@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_U, O_YC, O_YQ
@@ -124,10 +125,13 @@ def step(model: Model, state: State, control=None, n_sub: int | None = None,
     f[:, 2] = state.reason
     if state.mu is None:
         state.mu = np.full(n, model.parameters.friction_coefficient)
-    kernel = advance if n >= PARALLEL_THRESHOLD else advance_serial
-    kernel(a, state.y, state.t, state.speed, state.speed_rate, control, state.mu, int(n_sub), model.dt,
+    args = (a, state.y, state.t, state.speed, state.speed_rate, control, state.mu, int(n_sub), model.dt,
             state.nadal_timer, f, out.wheel, out.branch, out.yaw_damper_stroke, out.yaw_damper_force,
             out.acceleration, out.frictional_power)
+    if n >= PARALLEL_THRESHOLD:
+        advance(*args, numba.get_num_threads())
+    else:
+        advance_serial(*args)
     state.derailed[:] = f[:, 0] != 0
     state.diverged[:] = f[:, 1] != 0
     state.reason[:] = f[:, 2]

@@ -164,16 +164,23 @@ def _substeps(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, k1, k2, k3, 
     return done
 
 
+@njit(cache=True)
+def _scratch(A, n_y, wheel_shape, power_shape):
+    """Work arrays of `_advance_one`, allocated once per thread and call, not per member:
+    (k (6, n_y): k1..k4, the stage state and the state at the start of a step; w the `_work`
+    tuple; start (n_ws, 2, N_OUT); e_fric (n_ws, 2))."""
+    return np.empty((6, n_y)), _work(A), np.zeros(wheel_shape), np.zeros(power_shape)
+
+
 @njit(cache=True, error_model="numpy")
 def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out, branch_out,
-                 stroke_out, force_out, acc_out, power_out):
+                 stroke_out, force_out, acc_out, power_out, scratch):
     """Advance one coach (friction coefficient mu); flags = [derailed, diverged, reason] (int64
-    (3,)). Returns nothing."""
-    n_y = y.shape[0]
-    k = np.empty((6, n_y))  # k1..k4, the stage state, the state at the start of a step
-    w = _work(A)
-    start = np.zeros(wheel_out.shape)
-    e_fric = np.zeros(power_out.shape)
+    (3,)); scratch from `_scratch`. Returns nothing."""
+    k, w, start, e_fric = scratch
+    for i in range(e_fric.shape[0]):
+        for j in range(e_fric.shape[1]):
+            e_fric[i, j] = 0.0
     done = _substeps(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, k[0], k[1], k[2], k[3], k[4],
                      k[5], w, start, e_fric)
     # outputs at the end state
@@ -195,17 +202,18 @@ def advance_serial(A, Y, T, speed, rate, U, mu, n_sub, dt, timer, flags, wheel_o
                    force_out, acc_out, power_out):
     """As `advance`, on one thread (for N = 1 and small batches, where waking a thread pool on a
     loaded machine costs more than it saves)."""
+    scratch = _scratch(A, Y.shape[1], wheel_out.shape[1:], power_out.shape[1:])
     for m in range(Y.shape[0]):
         if flags[m, 1] != 0:
             continue
         _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], n_sub, dt, timer[m],
                      flags[m], wheel_out[m], branch_out[m], stroke_out[m], force_out[m], acc_out[m],
-                     power_out[m])
+                     power_out[m], scratch)
 
 
 @njit(cache=True, parallel=True)
 def advance(A, Y, T, speed, rate, U, mu, n_sub, dt, timer, flags, wheel_out, branch_out, stroke_out,
-            force_out, acc_out, power_out):
+            force_out, acc_out, power_out, n_block):
     """Advance N coaches by ``n_sub`` RK4 steps of ``dt`` [s], in place (batch axis first).
 
     Y (N, n_y); T, speed, rate (N,); U (N, n_act) actuator commands (held over the call); mu (N,)
@@ -214,10 +222,19 @@ def advance(A, Y, T, speed, rate, U, mu, n_sub, dt, timer, flags, wheel_out, bra
     the end state: wheel_out (N, n_ws, 2, N_OUT), branch_out (N, n_ws, 2, n_branch, 4),
     stroke_out, force_out (N, n_yd), acc_out (N, n_q) accelerations, power_out (N, n_ws, 2)
     frictional power averaged over the call [W]. Diverged members are skipped.
+
+    The members are split into ``n_block`` contiguous blocks (one per thread, as numba's static
+    schedule would), and each block allocates its scratch once: per member it cost ~1 µs, 2 % of
+    a member's 10 ms step. (``n_block`` is an argument: numba cannot cache a function that asks
+    for the thread count itself.)
     """
-    for m in prange(Y.shape[0]):
-        if flags[m, 1] != 0:
-            continue
-        _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], n_sub, dt, timer[m],
-                     flags[m], wheel_out[m], branch_out[m], stroke_out[m], force_out[m], acc_out[m],
-                     power_out[m])
+    n = Y.shape[0]
+    n_block = max(1, min(n_block, n))
+    for c in prange(n_block):
+        scratch = _scratch(A, Y.shape[1], wheel_out.shape[1:], power_out.shape[1:])
+        for m in range(c * n // n_block, (c + 1) * n // n_block):
+            if flags[m, 1] != 0:
+                continue
+            _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], n_sub, dt,
+                         timer[m], flags[m], wheel_out[m], branch_out[m], stroke_out[m], force_out[m],
+                         acc_out[m], power_out[m], scratch)
