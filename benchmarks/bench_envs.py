@@ -8,11 +8,19 @@ Gymnasium's ``SyncVectorEnv`` over N single envs at the same N (the reference). 
 Run: ``python benchmarks/run.py envs`` (or ``python benchmarks/bench_envs.py`` for the table only).
 Each timed call is one env step of the whole batch with zero actions (the passive coach);
 episodes autoreset as in training. ``rows[i].note`` gives env steps/s = N / (median time).
+
+The row "physics only" times the vector env's batch integration alone (``rail_env.mbs.dynamics
+.step`` of its plant: the coaches' 10 ms on 2 threads, no observation, reward or info). Its ratio
+to the SyncVectorEnv is the ceiling of the vector/Sync ratio: what a vector env with no Python
+work per step at all would reach. A SyncVectorEnv member pays the physics on one core plus the
+Python of one env step, the vector env about half the physics per member, so the ceiling is
+≈ 2 (1 + Python / physics): it rises only when the physics gets faster.
 """
 
 from __future__ import annotations
 
 import os
+import statistics
 import subprocess
 import sys
 import textwrap
@@ -24,7 +32,9 @@ from harness import Row, measure  # noqa: E402
 
 ENV_ID = "RailEnv/Hunting-v0"
 SIZES = (1, 16, 64, 256)
-SYNC_SIZES = (1, 16, 64)  # a SyncVectorEnv of 256 single envs adds nothing but minutes
+SYNC_SIZES = (1, 16)  # N = 64 is measured in alternating rounds (`_paired`); 256 adds only minutes
+PAIRED_SIZE = 64  #: the budget's N
+ROUNDS = 5  #: alternating rounds of the paired measurement
 STEPS_S_BUDGET = 10_000
 RATIO_BUDGET = 8.0
 RSS_BUDGET = 2.0 * 2**30  # [B]
@@ -73,6 +83,57 @@ def _rss_child(n: int, kw: dict) -> float:
     return float(out.stdout.split()[-1]) * 1024.0  # ru_maxrss is in KiB on Linux
 
 
+def _physics_step(env):
+    """One batch integration of the vector env's plant alone (module docstring: the ceiling)."""
+    from rail_env.mbs import dynamics
+
+    plant = env.unwrapped.batch.plant
+    command = np.zeros_like(plant._command)
+    return lambda: dynamics.step(plant.model, plant.state, command, plant.n_sub, plant.out)
+
+
+def _paired(n: int, kw: dict, tag: str) -> list[Row]:
+    """SyncVectorEnv, vector env and physics only at N = n, measured in alternating rounds.
+
+    The host's speed drifts by 10–60 % over tens of seconds; timing the reference and the vector
+    env one after the other in ROUNDS short rounds, and taking the median of the per-round
+    ratios, compares them under the same conditions."""
+    import gymnasium as gym
+
+    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync",
+                        vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}, **kw)
+    vec = gym.make_vec(ENV_ID, num_envs=n, **kw)
+    assert type(vec.unwrapped).__name__ == "HuntingVectorEnv"
+    steps = {"sync": _stepper(sync, n), "vector": _stepper(vec, n), "physics": _physics_step(vec)}
+    times = {k: [] for k in steps}
+    for _ in range(ROUNDS):
+        for k, f in steps.items():
+            times[k].append(measure(f, repeat=3, warmup=1, number=max(2, 400 // n)))
+    sync.close()
+    vec.close()
+
+    def row(case, k, **extra):
+        med = statistics.median(t[0] for t in times[k])
+        return Row(case, med, min(t[1] for t in times[k]), max(t[2] for t in times[k]), **extra)
+
+    ratios = sorted(s[0] / v[0] for s, v in zip(times["sync"], times["vector"]))
+    ceilings = sorted(s[0] / p[0] for s, p in zip(times["sync"], times["physics"]))
+    ratio, ceiling = statistics.median(ratios), statistics.median(ceilings)
+    rate = n / statistics.median(t[0] for t in times["vector"])
+    verdict = "meets" if rate >= STEPS_S_BUDGET and ratio >= RATIO_BUDGET else "MISSES"
+    ref = row(f"SyncVectorEnv N={n} (reference){tag}", "sync")
+    ref.note = f"{n / ref.median_s:,.0f} env steps/s"
+    return [ref,
+            row(f"HuntingVectorEnv N={n}{tag}", "vector",
+                budget=f">= {STEPS_S_BUDGET:,} steps/s, >= {RATIO_BUDGET:g}x sync", ratio=ratio,
+                note=f"{rate:,.0f} env steps/s — {verdict} the budget; ratio per round "
+                     f"{ratios[0]:.2f}–{ratios[-1]:.2f} (median of {ROUNDS})"),
+            row(f"HuntingVectorEnv N={n}, physics only (dynamics.step){tag}", "physics",
+                budget="ceiling of the vector/Sync ratio", ratio=ceiling,
+                note=f"ceiling per round {ceilings[0]:.2f}–{ceilings[-1]:.2f}: the ratio of a vector env "
+                     f"with no Python work per step")]
+
+
 def _show(row: Row) -> Row:
     print(f"  {row.case}: {row.median_s * 1e3:.2f} ms per step; {row.note}", flush=True)
     return row
@@ -103,17 +164,16 @@ def run() -> list[Row]:
         env.close()
 
     for n in SIZES:
+        if n == PAIRED_SIZE:
+            rows += [_show(r) for r in _paired(n, kw, tag)]
+            continue
         env = gym.make_vec(ENV_ID, num_envs=n, **kw)
         assert type(env.unwrapped).__name__ == "HuntingVectorEnv"
         med, lo, hi = measure(_stepper(env, n), **_repeat(n))
         rate = n / med
         ratio = rate / sync_rate[n] if n in sync_rate else None
-        budget = (f">= {STEPS_S_BUDGET:,} steps/s, >= {RATIO_BUDGET:g}x sync" if n == 64 else "")
-        verdict = ""
-        if n == 64:
-            verdict = " — " + ("meets" if rate >= STEPS_S_BUDGET and (ratio or 0) >= RATIO_BUDGET
-                               else "MISSES") + " the budget"
-        note = f"{rate:,.0f} env steps/s{verdict}"
+        budget = ""
+        note = f"{rate:,.0f} env steps/s"
         if n == 256:
             budget = "<= 2 GB RSS"
             try:
