@@ -34,7 +34,7 @@ ENV_ID = "RailEnv/Hunting-v0"
 SIZES = (1, 16, 64, 256)
 SYNC_SIZES = (1, 16)  # N = 64 is measured in alternating rounds (`_paired`); 256 adds only minutes
 PAIRED_SIZE = 64  #: the budget's N
-ROUNDS = 5  #: alternating rounds of the paired measurement
+ROUNDS = 7  #: alternating rounds of the paired measurement
 STEPS_S_BUDGET = 10_000
 RATIO_BUDGET = 8.0
 RSS_BUDGET = 2.0 * 2**30  # [B]
@@ -108,7 +108,7 @@ def _paired(n: int, kw: dict, tag: str) -> list[Row]:
     times = {k: [] for k in steps}
     for _ in range(ROUNDS):
         for k, f in steps.items():
-            times[k].append(measure(f, repeat=3, warmup=1, number=max(2, 400 // n)))
+            times[k].append(measure(f, repeat=5, warmup=1, number=max(2, 400 // n)))
     sync.close()
     vec.close()
 
@@ -135,7 +135,8 @@ def _paired(n: int, kw: dict, tag: str) -> list[Row]:
 
 
 def _show(row: Row) -> Row:
-    print(f"  {row.case}: {row.median_s * 1e3:.2f} ms per step; {row.note}", flush=True)
+    ratio = f"; ratio {row.ratio:.2f}" if row.ratio is not None else ""
+    print(f"  {row.case}: {row.median_s * 1e3:.2f} ms per step{ratio}; {row.note}", flush=True)
     return row
 
 
