@@ -41,13 +41,16 @@ from rail_env.contact.kalker import kalker_kernel, kalker_table
 from rail_env.contact.material import Material
 
 #: LLVM fast-math flags of the creep-law kernels (FASTSIM here, Polach in rail_env.mbs.forces.creep):
-#: reciprocals, contraction and approximate functions, but NOT the no-NaN/no-Inf assumptions — a
-#: NaN stays a NaN, so a bad state is still caught by the integrator's divergence check — and NOT
-#: reassociation: with "reassoc" and "arcp" together the kernel compiled in a fresh process and the
-#: same kernel loaded from numba's cache gave results differing by 1e-14 (measured), which the
-#: hunting limit cycle amplifies into different trajectories, so a first run after installation
-#: did not repeat (tests/contact/test_fastsim.py). Without it the coach is as fast (measured).
-FASTMATH = {"nsz", "arcp", "contract", "afn"}
+#: approximate functions and no signed zeros only. Not the no-NaN/no-Inf assumptions — a NaN stays
+#: a NaN, so a bad state is still caught by the integrator's divergence check. Not the flags that
+#: let LLVM choose the arithmetic by context (reassociation, reciprocals, contraction into FMAs):
+#: with them the same source compiled to different rounding depending on what else the process
+#: had compiled — the kernel compiled fresh against the one loaded from numba's cache ("reassoc" +
+#: "arcp": 1e-14, tests/contact/test_fastsim.py), and the batch integrator compiled after the
+#: contact benchmarks against the one compiled first ("arcp" + "contract": 1.5e-12 after 0.3 s of
+#: hunting). The hunting limit cycle amplifies such differences into different trajectories, so the
+#: same seed would not give the same rollout across installations. Cost of dropping them: ~1 %.
+FASTMATH = {"nsz", "afn"}
 _BOUNDS = {"elliptic": 0, "parabolic": 1}
 
 
