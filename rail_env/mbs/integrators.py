@@ -10,7 +10,7 @@ stability interval is 2.79/dt on the negative real axis and ±2.83i/dt on the im
 ≈ 25 % per step; see below for flange impacts) is the fastest usable step. Below the speed
 where λ_creep·dt > 1.5 the step is sub-divided automatically (`_advance_one`). An implicit method would allow larger steps only
 with Jacobians of the non-smooth contact at every step and would damp the flange impacts
-numerically; explicit keeps the right-hand side lean (≈ 1.8 µs per coach, 135–139 coach-seconds per
+numerically; explicit keeps the right-hand side lean (≈ 1.8–1.9 µs per coach, 129–139 coach-seconds per
 wall second at 1 ms on one core), which is what the speed budget needs. The friction bristle state is projected back onto |σ0 z| ≤ M0 after each
 step.
 
