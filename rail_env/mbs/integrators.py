@@ -8,11 +8,11 @@ stability interval is 2.79/dt on the negative real axis and ±2.83i/dt on the im
 0.5 ms (ωh ≈ 1, where RK4 damps the contact mode by < 1 % per step) is stable with margin and
 1 ms (ωh ≈ 2, stable on the tread, but the 300 Hz contact vibration is damped numerically by
 ≈ 25 % per step; see below for flange impacts) is the fastest usable step. Below the speed
-where λ_creep·dt > 1.5 the step is sub-divided automatically (`_advance_one`). An implicit method would allow larger steps only
-with Jacobians of the non-smooth contact at every step and would damp the flange impacts
-numerically; explicit keeps the right-hand side lean (≈ 1.8–1.9 µs per coach, 129–139 coach-seconds per
-wall second at 1 ms on one core), which is what the speed budget needs. The friction bristle state is projected back onto |σ0 z| ≤ M0 after each
-step.
+where λ_creep·dt > 1.5 the step is sub-divided automatically (`_substeps`). An implicit method
+would allow larger steps only with Jacobians of the non-smooth contact at every step and would
+damp the flange impacts numerically; explicit keeps the right-hand side lean (≈ 1.8–1.9 µs per
+coach, 129–139 coach-seconds per wall second at 1 ms on one core), which is what the speed
+budget needs. The friction bristle state is projected back onto |σ0 z| ≤ M0 after each step.
 
 Measured (halve dt, compare; ``tests/mbs/test_integrator.py``): a coach kicked by 2 mm at
 200 km/h, wheelset lateral displacement after 0.3 s against dt = 62.5 µs: max error 3.2 µm
@@ -100,7 +100,7 @@ def _acc_power(wheel, h, e):
 
 
 # The sub-step loop is compiled without numba's reference counting (_nrt=False; it allocates
-# nothing, the scratch comes from `_advance_one`). With it, every inlined call that passes the
+# nothing, the scratch comes from `_scratch`, once per thread block). With it, every inlined call that passes the
 # model tuple A (~45 arrays) increments and decrements one atomic counter per array, which
 # perf sampling put at 28 % of the step, and the two threads of `advance` contend for those
 # counters (shared arrays): 2.9 -> 2.2 us per right-hand side, batch scaling 1.5 -> 1.8x.
