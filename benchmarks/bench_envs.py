@@ -83,6 +83,23 @@ def _rss_child(n: int, kw: dict) -> float:
     return float(out.stdout.split()[-1]) * 1024.0  # ru_maxrss is in KiB on Linux
 
 
+def _sync_env(n: int, kw: dict):
+    """The reference: Gymnasium's SyncVectorEnv over n single envs, autoreset as the vector env's."""
+    import gymnasium as gym
+
+    return gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync",
+                        vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}, **kw)
+
+
+def _vector_env(n: int, kw: dict):
+    """The native vector env (what ``gym.make_vec`` must return)."""
+    import gymnasium as gym
+
+    env = gym.make_vec(ENV_ID, num_envs=n, **kw)
+    assert type(env.unwrapped).__name__ == "HuntingVectorEnv"
+    return env
+
+
 def _physics_step(env):
     """One batch integration of the vector env's plant alone (module docstring: the ceiling)."""
     from rail_env.mbs import dynamics
@@ -98,12 +115,7 @@ def _paired(n: int, kw: dict, tag: str) -> list[Row]:
     The host's speed drifts by 10–60 % over tens of seconds; timing the reference and the vector
     env one after the other in ROUNDS short rounds, and taking the median of the per-round
     ratios, compares them under the same conditions."""
-    import gymnasium as gym
-
-    sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync",
-                        vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}, **kw)
-    vec = gym.make_vec(ENV_ID, num_envs=n, **kw)
-    assert type(vec.unwrapped).__name__ == "HuntingVectorEnv"
+    sync, vec = _sync_env(n, kw), _vector_env(n, kw)
     steps = {"sync": _stepper(sync, n), "vector": _stepper(vec, n), "physics": _physics_step(vec)}
     times = {k: [] for k in steps}
     for _ in range(ROUNDS):
@@ -156,8 +168,7 @@ def run() -> list[Row]:
 
     sync_rate = {}
     for n in SYNC_SIZES:
-        env = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync",
-                           vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}, **kw)
+        env = _sync_env(n, kw)
         med, lo, hi = measure(_stepper(env, n), **_repeat(n))
         sync_rate[n] = n / med
         rows.append(_show(Row(f"SyncVectorEnv N={n} (reference){tag}", med, lo, hi,
@@ -168,8 +179,7 @@ def run() -> list[Row]:
         if n == PAIRED_SIZE:
             rows += [_show(r) for r in _paired(n, kw, tag)]
             continue
-        env = gym.make_vec(ENV_ID, num_envs=n, **kw)
-        assert type(env.unwrapped).__name__ == "HuntingVectorEnv"
+        env = _vector_env(n, kw)
         med, lo, hi = measure(_stepper(env, n), **_repeat(n))
         rate = n / med
         ratio = rate / sync_rate[n] if n in sync_rate else None
