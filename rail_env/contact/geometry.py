@@ -232,6 +232,43 @@ class Track:
         return {"S": yz[:, 0], "z": yz[:, 1], "r": r, "nS": nrm[:, 0], "nz": nrm[:, 1],
                 "curvature": p.curvature(s)}
 
+    @cached_property
+    def tables(self):
+        """(W (7, m_w), R (5, m_r), C (N_CONST,)): the sampled profiles as the compiled geometry
+        reads them (`rail_env.contact._geometry_kernels`): wheel rows S, z, r, n_S, n_z [m, -],
+        curvature [1/m], slope angle [rad]; rail rows side-local ℓ, z, profile y [m], slope angle
+        (side-local) [rad], curvature [1/m]; constants r0, tape-circle ℓ, sample spacing, wheel
+        and rail profile y ranges, rail crown (ℓ, z), flange-tip S [m]."""
+        from rail_env.contact import _geometry_kernels as K
+
+        w, r = self.wheel_samples, self.rail_samples
+        t = self.wheel.tangent(np.linspace(0.0, self.wheel.length, w["S"].size))
+        with np.errstate(divide="ignore"):
+            angle = np.where(t[:, 0] != 0.0, np.arctan(t[:, 1] / np.where(t[:, 0] != 0.0, t[:, 0], 1.0)),
+                             np.copysign(0.5 * np.pi, t[:, 1]))
+        W = np.ascontiguousarray(np.stack([w["S"], w["z"], w["r"], w["nS"], w["nz"], w["curvature"], angle]))
+        R = np.ascontiguousarray(np.stack([r["l"], r["z"], r["y"], r["angle"], r["curvature"]]))
+        C = np.zeros(K.N_CONST)
+        C[K.C_R0] = self.nominal_radius
+        C[K.C_ELL] = self.tape_circle_lateral
+        C[K.C_DS] = self.sample_spacing
+        C[K.C_WY0], C[K.C_WY1] = float(self.wheel.y[0]), float(self.wheel.y[-1])
+        C[K.C_RY0], C[K.C_RY1] = float(self.rail.y[0]), float(self.rail.y[-1])
+        C[K.C_RL0], C[K.C_RZ0] = self.rail_origin
+        C[K.C_TIP] = self.flange_tip()
+        for a in (W, R, C):
+            a.setflags(write=False)
+        return W, R, C
+
+    @cached_property
+    def kernel_scratch(self):
+        """Work arrays of the compiled geometry on these tables (`_geometry_kernels.scratch`):
+        made once per track, overwritten by every kernel call (not thread-safe; the batched
+        element makes its own per thread)."""
+        from rail_env.contact import _geometry_kernels as K
+
+        return K.scratch(*self.tables[:2])
+
     def flange_tip(self) -> float:
         """S [m] of the flange tip (lowest point of the wheel profile on its flange side)."""
         w = self.wheel_samples

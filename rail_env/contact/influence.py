@@ -31,10 +31,12 @@ middle row and column set to zero, so the cyclic convolution equals the linear o
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.fft
+from numba import njit
 
 from rail_env import _validation as v
 from rail_env.contact.material import Material
@@ -149,21 +151,49 @@ def _dense(table, nx, ny):
     return m.reshape(nx * ny, nx * ny)
 
 
+@njit(cache=True, inline="always")
+def _asinh_term(u, v):
+    """u asinh(v/|u|), 0 where u = 0."""
+    return u * math.asinh(v / abs(u)) if u != 0.0 else 0.0
+
+
+@njit(cache=True)
+def table_kernel(nx, ny, dx, dy, nu, G, out):
+    """The four offset tables (A_n, A_xx, A_yy, A_xy) of a (nx, ny) grid into out (4, 2nx−1,
+    2ny−1) [m/Pa]: the closed forms of `rectangle_integrals` at every offset (module docstring).
+    Compiled so that the contact kernels can fill the tables of a new grid themselves."""
+    c = 1.0 / (math.pi * G)
+    for a in range(2 * nx - 1):
+        U = (a - (nx - 1)) * dx
+        u1 = U - 0.5 * dx
+        u2 = U + 0.5 * dx
+        for b in range(2 * ny - 1):
+            V = (b - (ny - 1)) * dy
+            v1 = V - 0.5 * dy
+            v2 = V + 0.5 * dy
+            # mixed differences over the corners: F = u asinh(v/|u|) + v asinh(u/|v|)
+            f_uv = _asinh_term(u2, v2) - _asinh_term(u1, v2) - _asinh_term(u2, v1) + _asinh_term(u1, v1)
+            f_vu = _asinh_term(v2, u2) - _asinh_term(v2, u1) - _asinh_term(v1, u2) + _asinh_term(v1, u1)
+            i_r = f_uv + f_vu
+            i_uu = f_vu  # ∬ u²/R³ → v asinh(u/|v|)
+            i_vv = f_uv
+            i_uv = -(math.hypot(u2, v2) - math.hypot(u1, v2) - math.hypot(u2, v1) + math.hypot(u1, v1))
+            out[0, a, b] = (1.0 - nu) * c * i_r
+            out[1, a, b] = c * ((1.0 - nu) * i_r + nu * i_uu)
+            out[2, a, b] = c * ((1.0 - nu) * i_r + nu * i_vv)
+            out[3, a, b] = nu * c * i_uv
+
+
 @functools.lru_cache(maxsize=64)
 def _cached(nx: int, ny: int, dx: float, dy: float, E: float, nu: float) -> InfluenceCoefficients:
     G = Material(E, nu).G
-    U = np.arange(-(nx - 1), nx)[:, None] * dx
-    V = np.arange(-(ny - 1), ny)[None, :] * dy
-    i_r, i_uu, i_vv, i_uv = rectangle_integrals(U, V, dx, dy)
-    c = 1.0 / (np.pi * G)
-    tables = {
-        "normal": (1.0 - nu) * c * i_r,
-        "xx": c * ((1.0 - nu) * i_r + nu * i_uu),
-        "yy": c * ((1.0 - nu) * i_r + nu * i_vv),
-        "xy": nu * c * i_uv,
-    }
+    out = np.empty((4, 2 * nx - 1, 2 * ny - 1))
+    table_kernel(nx, ny, dx, dy, nu, G, out)
+    tables = dict(zip(("normal", "xx", "yy", "xy"), out))
     ffts = {}
     for name, t in tables.items():
+        t = np.ascontiguousarray(t)
+        tables[name] = t
         t.setflags(write=False)
         f = scipy.fft.rfft2(_pad_kernel(t, nx, ny))
         f.setflags(write=False)
