@@ -4,17 +4,20 @@ profile pair (paper §3.1, Fig. 10, 12, 13).
 For a lateral shift y and yaw ψ of a rigid wheelset on rigid rails (profiles and placement from
 `rail_env.contact.geometry.Track`), `wheelset_contact` finds the vertical position and the roll
 at which each wheel carries ``wheel_load`` with elastic (half-space) contact, then the tangential
-tractions at free rolling:
+tractions at free rolling, in one compiled call (`rail_env.contact._detailed_kernels`):
 
-1. the rigid pose where both wheels just touch (`rigid_contact_pose`);
+1. the rigid pose where both wheels just touch (roll by the secant on g_left − g_right);
 2. each wheel is pressed in vertically by Δz_w: pose z = z₀ − (Δz_L + Δz_R)/2,
    roll = roll₀ + (Δz_R − Δz_L)/(2ℓ) (ℓ the tape-circle half-distance); every separate patch of
-   the wheel (`contact_patches`: tread and flange each on its own grid) is solved with the
-   approach that pose gives it (`solve_normal`, prescribed approach), and Δz_w is updated with
-   Hertz's law Δz ← Δz (W/F_z)^(2/3) until the vertical force Σ N_k cos δ_k matches W;
-3. the axle's rotation rate χ̇ is found (secant) so that the creep forces exert no net torque on
-   the axle (free rolling), or balance ``driving_torque``; creepages come from the rigid-body
-   velocities (`WheelsetVelocity`) and `solve_tangential` gives the tractions (steady rolling).
+   the wheel (tread and flange each on its own grid, refined along an axis on which it spans
+   fewer than 5 elements) is solved with the approach that pose gives it (normal problem,
+   prescribed approach, warm-started from the previous iteration), and Δz_w is updated by a
+   secant on log F_z against log Δz (Hertz's F ∝ Δz^1.5 to start) until the vertical force
+   Σ N_k cos δ_k matches W;
+3. the axle's rotation rate χ̇ is found by Newton's method so that the creep forces exert no net
+   torque on the axle (free rolling), or balance ``driving_torque``: the creepages are linear in
+   χ̇, the first step takes the slope of Kalker's linear theory (−G c² C11 per patch), the
+   later ones the secant, each tangential solve warm-started from the previous one.
 
 The vertical equilibrium uses the normal forces only (the tangential forces' vertical parts,
 F_y sin δ, are a few per cent of the load at most at the tread and are reported, not iterated).
@@ -30,8 +33,8 @@ import numpy as np
 
 from rail_env import _validation as v
 from rail_env.contact.material import Material
-from rail_env.contact.normal import NormalSolution, solve_normal
-from rail_env.contact.tangential import TangentialSolution, solve_tangential
+from rail_env.contact.normal import NormalSolution
+from rail_env.contact.tangential import TangentialSolution
 from rail_env.units import to_si
 
 #: default rolling speed [m/s]: the paper's 200 km/h (§3.1)
@@ -93,7 +96,13 @@ class WheelContact:
     patches: list = field(default_factory=list)  #: `PatchContact` per patch, by lateral position
     pose: object = None  #: the `WheelsetPose` of the solution
     chi_dot: float = math.nan  #: axle rotation rate [rad/s] (free rolling or the given torque)
-    converged: bool = True  #: vertical equilibrium and all solvers converged
+    converged: bool = True  #: vertical equilibrium, free rolling and all solvers converged
+    in_contact: bool = True  #: False: the wheel does not touch its rail (see ``reason``)
+    reason: str = ""  #: why there is no contact (empty if in_contact)
+    equilibrium_iterations: int = 0  #: iterations of the vertical equilibrium
+    rolling_iterations: int = 0  #: Newton/secant iterations of the free-rolling condition
+    equilibrium_converged: bool = True  #: the vertical loads met ``tol``
+    rolling_converged: bool = True  #: the axle torque met ``tol`` (and its tangential solves theirs)
 
     @property
     def normal_force(self) -> float:
@@ -126,164 +135,168 @@ class WheelContact:
         return len(self.patches) >= 2
 
 
-def _patches(track, pose, side, grid, velocity):
-    """contact_patches, refining the grid (down to grid/8) if a patch is too narrow for it."""
-    from rail_env.contact.gap import contact_patches
-
-    g = grid
-    for _ in range(4):
-        try:
-            return contact_patches(track, pose, side, dx=g, velocity=velocity), g
-        except ValueError as exc:
-            if "fewer than" not in str(exc):
-                raise
-            g *= 0.5
-    raise ValueError(f"grid_size: a patch on the {SIDES[side]} wheel stays narrower than 5 cells "
-                     f"even at {g * 2e3:.3f} mm")
+#: kernel buffers and master influence tables per (grid, material): see _detailed_kernels
+_MASTERS: dict = {}
 
 
-def wheelset_contact(lateral_shift, *, yaw=0.0, wheel_load=50e3, mu=0.3, velocity=DEFAULT_VELOCITY,
-                     grid_size=0.75e-3, wheel=None, rail=None, track=None,
+def _masters(grid, material):
+    from rail_env.contact import _detailed_kernels as D
+
+    key = (float(grid), material.E, material.nu)
+    hit = _MASTERS.get(key)
+    if hit is None:
+        hit = _MASTERS[key] = D.masters()
+        while len(_MASTERS) > 4:
+            del _MASTERS[next(iter(_MASTERS))]
+    return hit
+
+
+def wheelset_contact(lateral_shift, *, yaw=0.0, roll=None, wheel_load=50e3, mu=0.3,
+                     velocity=DEFAULT_VELOCITY, grid_size=0.75e-3, wheel=None, rail=None, track=None,
                      material: Material | None = None, driving_torque=0.0, tangential=True,
                      tol=1e-4, max_iter=40) -> dict:
-    """Quasi-static elastic contact of both wheels of a wheelset (module docstring).
+    """Quasi-static elastic contact of both wheels of a wheelset (module docstring), one compiled
+    call (`rail_env.contact._detailed_kernels.wheelset_kernel`).
 
-    lateral_shift: y of the wheelset [m] (> 0 to the left); yaw [rad]; wheel_load: vertical load
-    per wheel [N]; mu: friction coefficient; velocity: forward speed V [m/s]; grid_size: element
-    size [m] (refined automatically for a patch narrower than 5 elements); wheel, rail:
+    lateral_shift: y of the wheelset [m] (> 0 to the left), |y| ≤ 20 mm; yaw [rad], |ψ| ≤ 50 mrad;
+    roll: None (the roll and height at which both wheels carry ``wheel_load``) or a roll [rad]
+    held fixed, |roll| ≤ 20 mrad (the height then makes both wheels together carry
+    2·``wheel_load``); wheel_load: vertical load per wheel [N]; mu: friction coefficient;
+    velocity: forward speed V [m/s]; grid_size: element size [m] (a patch spanning fewer than 5
+    elements in a direction is gridded at grid/2, grid/4 or grid/8 along it); wheel, rail:
     `Profile` (default S1002, UIC60) or a ready `Track`; material: `Material` (default steel);
-    driving_torque: torque on the axle [N m] (0: free rolling); tangential: also solve the
-    tangential problem; tol: relative tolerance of the load and torque balance.
+    driving_torque: torque on the axle [N m] (0: free rolling, found by Newton's method on the
+    axle's rotation rate, warm-started solves); tangential: also solve the tangential problem;
+    tol: relative tolerance of the load and torque balance; max_iter: equilibrium iterations.
 
-    Returns {"left": WheelContact, "right": WheelContact}.
+    Returns {"left": WheelContact, "right": WheelContact}. A wheel without contact (off the rail,
+    climbed over it) has no patches and ``in_contact=False`` with a ``reason``; non-convergence
+    shows in ``converged`` and the iteration counts, never as an exception. Raises ValueError for
+    bad arguments, a grid too fine for a patch (more than `CAPACITY` elements; names
+    ``grid_size``) or a torque beyond adhesion.
     """
-    from rail_env.contact.geometry import Track, WheelsetPose, contact_search, rigid_contact_pose
+    from rail_env.contact import _detailed_kernels as D
+    from rail_env.contact import _geometry_kernels as G
+    from rail_env.contact.geometry import Track, WheelsetPose
+    from rail_env.contact.kalker import kalker_table
 
     y = v.in_range("lateral_shift", lateral_shift, -0.02, 0.02)
     yaw = v.in_range("yaw", yaw, -0.05, 0.05)
-    W = v.positive("wheel_load", wheel_load)
-    mu = v.positive("mu", mu)
-    V = v.positive("velocity", velocity)
+    roll = math.nan if roll is None else v.in_range("roll", roll, -0.02, 0.02)
+    W = v.in_range("wheel_load", wheel_load, 0.0, 1e6, low_open=True)
+    mu = v.in_range("mu", mu, 0.0, 2.0, low_open=True)
+    V = v.in_range("velocity", velocity, 0.0, 200.0, low_open=True)
     grid = v.in_range("grid_size", grid_size, 5e-5, 5e-3)
     M_d = v.finite_scalar("driving_torque", driving_torque)
+    tol = v.in_range("tol", tol, 1e-10, 0.1)
+    max_iter = int(v.in_range("max_iter", max_iter, 1, 1000))
     material = Material() if material is None else material
     if track is None:
-        track = Track(wheel=wheel, rail=rail)
-    p0 = rigid_contact_pose(track, y, yaw=yaw)
-    ell = track.tape_circle_lateral
-
-    # first guess of the press-in from Hertz at the rigid contact points
-    from rail_env.contact.hertz import hertz_kernel
-
-    dz = np.empty(2)
-    for side in (0, 1):
-        pt = contact_search(track, p0, side).primary
-        A, B = pt.hertz_curvatures
-        cd = math.cos(pt.contact_angle)
-        if A > 0 and B > 0:
-            dz[side] = hertz_kernel(A, B, W / cd, material.E_star)[3] / cd
-        else:
-            dz[side] = 50e-6
-
-    def pose_of(dz):
-        return WheelsetPose(y=y, z=p0.z - 0.5 * (dz[0] + dz[1]),
-                            roll=p0.roll + (dz[1] - dz[0]) / (2.0 * ell), yaw=yaw)
-
-    prev: dict = {}
-    conv = False
-    for _ in range(max_iter):
-        pose = pose_of(dz)
-        sol = {}
-        Fz = np.zeros(2)
-        for side in (0, 1):
-            geoms, g_used = _patches(track, pose, side, grid, None)
-            items = []
-            for k, geo in enumerate(geoms):
-                if geo.approach <= 0.0:
-                    continue
-                init = prev.get((side, k))
-                init = init if init is not None and init.shape == geo.gap.shape else None
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", RuntimeWarning)
-                    n = solve_normal(geo.gap, geo.dx, geo.dy, material, approach=geo.approach, initial=init)
-                prev[(side, k)] = n.pressure
-                items.append((geo, n))
-                Fz[side] += n.force * math.cos(geo.plane_angle)
-            sol[side] = items
-        err = np.abs(Fz / W - 1.0)
-        if np.all(err < tol):
-            conv = True
-            break
-        dz = dz * np.where(Fz > 0, (W / np.maximum(Fz, 1e-300)) ** (2.0 / 3.0), 2.0)
-    if not conv:
-        warnings.warn(f"wheelset_contact: vertical equilibrium not reached in {max_iter} iterations "
-                      f"(load error {err.max():.1e})", RuntimeWarning, stacklevel=2)
-
-    chi_dot = V / track.nominal_radius
-    results = {side: [PatchContact(geo, n, None) for geo, n in sol[side]] for side in (0, 1)}
-    ok = conv and all(p.normal.converged for s in results.values() for p in s)
-    if tangential:
-        chi_dot, results, ok_t = _free_rolling(track, pose, results, V, mu, material, M_d, tol, grid)
-        ok = ok and ok_t
-    return {SIDES[s]: WheelContact(s, results[s], pose, chi_dot, ok) for s in (0, 1)}
-
-
-def _free_rolling(track, pose, results, V, mu, material, M_d, tol, grid):
-    """Secant on χ̇ for Σ Fx r = M_d; returns (χ̇, results with tangential solutions, ok)."""
-    from rail_env.contact.gap import WheelsetVelocity
-
-    warm: dict = {}
-
-    def solve(chi_dot):
-        vel = WheelsetVelocity(V=V, chi_dot=chi_dot)
-        out = {}
-        torque = 0.0
-        ok = True
-        for side in (0, 1):
-            geoms, _ = _patches(track, pose, side, results[side][0].geometry.dx if results[side] else grid, vel)
-            lst = []
-            # match the patches of the normal step by their origin (same pose, same grids)
-            for pc in results[side]:
-                geo = min(geoms, key=lambda g: abs(g.rail_position - pc.geometry.rail_position))
-                key = (side, round(pc.geometry.rail_position, 6))
-                prev = warm.get(key)
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", RuntimeWarning)
-                    t = solve_tangential(pc.normal, creepage=geo.creepage, mu=mu, velocity=V,
-                                         material=material, x=pc.geometry.x, y=pc.geometry.y,
-                                         initial=None if prev is None else prev.traction)
-                warm[key] = t
-                ok = ok and t.converged
-                lst.append(PatchContact(geo, pc.normal, t))
-                torque += t.force[0] * geo.rolling_radius
-            out[side] = lst
-        return torque - M_d, out, ok
-
-    # the torque grows monotonically with χ̇ (faster wheel surface → forward creep forces):
-    # bracket the root from the nominal rate, then Brent's method
-    from scipy.optimize import brentq
-
-    cache = {}
-
-    def g(chi):
-        if chi not in cache:
-            cache[chi] = solve(chi)
-        return cache[chi][0]
-
-    c0 = V / track.nominal_radius
-    scale = mu * sum(pc.normal_force for lst in results.values() for pc in lst) * track.nominal_radius
-    g0 = g(c0)
-    step = 1e-3 * c0
-    lo, hi = (c0 - step, c0) if g0 > 0 else (c0, c0 + step)
-    for _ in range(40):
-        if g(lo) <= 0.0 <= g(hi):
-            break
-        if g(lo) > 0.0:
-            lo, hi = lo - 2.0 * (hi - lo), lo
-        else:
-            lo, hi = hi, hi + 2.0 * (hi - lo)
-    else:
+        track = _track(wheel, rail)
+    Wt, Rt, Ct = track.tables
+    P, cap = G.MAX_PATCHES, D.CAPACITY
+    meta = np.zeros((2, P, G.N_META))
+    points = np.zeros((2, P, G.MAX_POINTS, G.N_POINT))
+    gaps = np.empty((2, P, cap))
+    pres = np.zeros((2, P, cap))
+    tau = np.zeros((2, P, 2 * cap))
+    slip = np.zeros((2, P, cap), bool)
+    sv = np.zeros((2, P, 2 * cap))
+    pd = np.zeros((2, P, cap))
+    res = np.zeros((2, P, D.N_RES))
+    wres = np.zeros((2, D.N_WRES))
+    out = np.zeros(D.N_OUT)
+    M, built = _masters(grid, material)
+    D.wheelset_kernel(Wt, Rt, Ct, y, yaw, roll, W, mu, V, M_d, grid, 0.25, G.COARSE, tol, max_iter,
+                      bool(tangential), 1e-5, 1e-5, material.nu, material.G, material.E_star, M, built,
+                      kalker_table(material.nu), track.kernel_scratch, meta, points, gaps, pres, tau, slip, sv,
+                      pd, res, wres, out)
+    for s in (0, 1):
+        if wres[s, D.WR_STATUS] == G.GRID_TOO_LARGE:
+            raise ValueError(f"grid_size: a patch on the {SIDES[s]} wheel needs more than {cap} elements "
+                             f"(or {G.N_AXIS} along an axis) at {grid * 1e3:.3f} mm; use a coarser grid")
+        if wres[s, D.WR_STATUS] == G.TOO_NARROW:
+            raise ValueError(f"grid_size: a patch on the {SIDES[s]} wheel spans fewer than {G.MIN_CELLS} "
+                             f"elements even at grid/{2 ** G.MAX_LEVEL}; use a finer grid")
+    if out[D.O_STATUS] == D.WS_NO_BALANCE:
         raise ValueError("driving_torque: no axle rotation rate balances it (beyond μ·N·r)")
-    root = c0 if g0 == 0.0 else brentq(g, lo, hi, xtol=1e-12 * c0, rtol=1e-12, maxiter=60)
-    val, out, ok = cache.get(root) or solve(root)
-    return root, out, ok and abs(val) <= max(tol * scale, 1e-3)
+    if out[D.O_STATUS] == D.WS_NO_RIGID_POSE:
+        reason = (f"no roll balances the wheelset at y = {y * 1e3:.3f} mm: a wheel is off its rail")
+        return {SIDES[s]: WheelContact(s, [], None, math.nan, True, in_contact=False, reason=reason)
+                for s in (0, 1)}
+    pose = WheelsetPose(y=out[D.O_Y], z=out[D.O_Z], roll=out[D.O_ROLL], yaw=out[D.O_YAW])
+    chi = float(out[D.O_CHI])
+    eq_ok, fr_ok = bool(out[D.O_EQ_OK]), bool(out[D.O_FR_OK]) or not tangential
+    it_eq, it_fr = int(out[D.O_IT_EQ]), int(out[D.O_IT_FR])
+    if not eq_ok:
+        warnings.warn(f"wheelset_contact: vertical equilibrium not reached in {max_iter} iterations "
+                      f"(load error {out[D.O_ERR]:.1e})", RuntimeWarning, stacklevel=2)
+    result = {}
+    for s in (0, 1):
+        st, n_p = int(wres[s, D.WR_STATUS]), int(wres[s, D.WR_NP])
+        patches = [_patch_contact(s, meta[s, k], points[s, k], gaps[s, k], pres[s, k], tau[s, k], slip[s, k],
+                                  sv[s, k], pd[s, k], res[s, k], chi, V, tangential) for k in range(n_p)]
+        ok = eq_ok and fr_ok and bool(wres[s, D.WR_CONV]) and all(p.normal.converged for p in patches) \
+            and all(p.tangential is None or p.tangential.converged for p in patches)
+        result[SIDES[s]] = WheelContact(s, patches, pose, chi, ok, in_contact=n_p > 0,
+                                        reason="" if n_p else G.STATUS_TEXT[st],
+                                        equilibrium_iterations=it_eq, rolling_iterations=it_fr,
+                                        equilibrium_converged=eq_ok, rolling_converged=fr_ok)
+    return result
+
+
+#: Tracks of recent (wheel, rail) profile pairs: their sampled tables cost ~10 ms to build
+_TRACKS: dict = {}
+
+
+def _track(wheel, rail):
+    """The standard `Track` of a profile pair (None: S1002, UIC60), made once per pair."""
+    from rail_env.contact.geometry import Track
+
+    key = (id(wheel), id(rail))
+    hit = _TRACKS.get(key)
+    if hit is None or hit[0] is not wheel or hit[1] is not rail:
+        hit = _TRACKS[key] = (wheel, rail, Track(wheel=wheel, rail=rail))
+        while len(_TRACKS) > 8:
+            del _TRACKS[next(iter(_TRACKS))]
+    return hit[2]
+
+
+def _patch_contact(side, m, pts, gap_buf, p_buf, t_buf, s_buf, sv_buf, pd_buf, r, chi, V, tangential):
+    """PatchContact from the kernel's rows and buffers of one patch (views, no copies)."""
+    from rail_env.contact import _detailed_kernels as D
+    from rail_env.contact import _geometry_kernels as G
+    from rail_env.contact.gap import PatchGeometry, point_from_row
+
+    nx, ny = int(m[G.M_NX]), int(m[G.M_NY])
+    n = nx * ny
+    dx, dy = float(m[G.M_DX]), float(m[G.M_DY])
+    x = m[G.M_X0] + dx * np.arange(nx)
+    y = m[G.M_Y0] + dy * np.arange(ny)
+    creep = tuple(float(r[c] + chi * r[d]) for c, d in ((D.R_XI, D.R_DXI), (D.R_ETA, D.R_DETA), (D.R_PHI, D.R_DPHI)))
+    rigid = np.empty((2, nx, ny))
+    rigid[0] = V * (creep[0] - creep[2] * y[None, :])
+    rigid[1] = V * (creep[1] + creep[2] * x[:, None])
+    geo = PatchGeometry(
+        side=side, gap=gap_buf[:n].reshape(nx, ny), approach=float(m[G.M_APPROACH]),
+        separation=float(m[G.M_SEPARATION]), dx=dx, dy=dy, x=x, y=y, plane_angle=float(m[G.M_DELTA]),
+        origin=m[G.M_OX:G.M_OZ + 1].copy(), rolling_radius=float(m[G.M_RADIUS]),
+        rail_position=float(m[G.M_RAIL_Y]), wheel_position=float(m[G.M_WHEEL_S]),
+        points=tuple(point_from_row(side, pts[q]) for q in range(int(m[G.M_NPTS]))),
+        chord=np.array([m[G.M_PLX:G.M_PLZ + 1], m[G.M_PRX:G.M_PRZ + 1]]), creepage=creep,
+        slip_velocity=rigid, speed=V)
+    p = p_buf[:n].reshape(nx, ny)
+    tol = 1e-5
+    normal = NormalSolution(p, float(r[D.R_N]), float(m[G.M_APPROACH]), p > 0.0, int(r[D.R_IT_N]),
+                            bool(r[D.R_EPS_N] < tol), float(r[D.R_EPS_N]), dx, dy)
+    tang = None
+    if tangential:
+        X = np.broadcast_to(x[:, None], (nx, ny))
+        Y = np.broadcast_to(y[None, :], (nx, ny))
+        tang = TangentialSolution(
+            traction=t_buf[:2 * n].reshape(2, nx, ny), slip=s_buf[:n].reshape(nx, ny),
+            slip_velocity=sv_buf[:2 * n].reshape(2, nx, ny), power_density=pd_buf[:n].reshape(nx, ny),
+            force=np.array([r[D.R_FX], r[D.R_FY]]), moment=float(r[D.R_MZ]), power=float(r[D.R_P]),
+            iterations=int(r[D.R_IT_T]), converged=bool(r[D.R_EPS_T] < tol), residual=float(r[D.R_EPS_T]),
+            contact=p > 0.0, x=X, y=Y)
+    return PatchContact(geo, normal, tang)
