@@ -145,13 +145,26 @@ def _envelope_point(W, C, fr, th0, rab, j, E, n):
         py = cy0 + wd * fy + r * u1y
         pz = cz0 + wd * fz + r * u1z
     else:
-        # silhouette condition n·e_x = 0 (geometry.wheel_envelope): A cos θ + B sin θ = C
+        # silhouette condition n·e_x = 0 (geometry.wheel_envelope): A cos θ + B sin θ = C, i.e.
+        # θ = atan2(B, A) − acos(C/R) = asin(C/R) − atan2(A, B) (B > 0 for |yaw| < π/2); θ is
+        # small (≈ tan γ · ψ), so asin, cos and sin are series where that is exact to round-off
         nz = min(W[W_NZ, j], -1e-6)
         cc = min(max(W[W_NS, j] * fx / nz, -0.9), 0.9)
-        th = th0 - math.acos(min(max(cc / rab, -1.0), 1.0))
-        th = (th + math.pi) % (2.0 * math.pi) - math.pi
-        rc = r * math.cos(th)
-        rs = r * math.sin(th)
+        c = min(max(cc / rab, -1.0), 1.0)
+        if abs(c) < 0.02:
+            c2 = c * c
+            th = c * (1.0 + c2 * (1.0 / 6.0 + c2 * (3.0 / 40.0 + c2 * (5.0 / 112.0 + c2 * 35.0 / 1152.0)))) - th0
+        else:
+            th = math.asin(c) - th0
+        if abs(th) < 0.02:
+            t2 = th * th
+            cth = 1.0 - t2 * (0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0 - t2 / 40320.0)))
+            sth = th * (1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 * (1.0 / 5040.0 - t2 / 362880.0))))
+        else:
+            cth = math.cos(th)
+            sth = math.sin(th)
+        rc = r * cth
+        rs = r * sth
         px = wd * fx + rc * u1x + rs * u2x
         py = cy0 + wd * fy + rc * u1y + rs * u2y
         pz = cz0 + wd * fz + rc * u1z + rs * u2z
@@ -176,7 +189,7 @@ def envelope(W, C, fr, off, j0, j1, step, E, e):
     ref_l = sig * (cy0 + C[C_ELL] * fy + r0 * u1y)  # the tape-circle point (S = 0, r = r0)
     ref_z = cz0 + C[C_ELL] * fz + r0 * u1z
     rab = math.hypot(u1x, u2x)
-    th0 = math.atan2(u2x, u1x)
+    th0 = math.atan2(u1x, u2x)  # atan2(A, B): see _envelope_point
     n = e
     j = j0
     while j < j1:
@@ -336,13 +349,13 @@ MAX_REGIONS = 16
 def scratch(W, R):
     """Work arrays of `wheel_patches` and `min_gap` for these tables: G (5, m_r) gap on the rail
     samples; Ec (6, m_w) coarse envelope; Ef (6, 2 m_w) fine envelopes; minima (64,);
-    Z (4, m_r) rail side of the contact plane; P (4, 2 m_w) wheel side; regions (4, MAX_REGIONS)
-    (rail window, envelope columns)."""
+    Z (4, m_r) rail side of the contact plane; P (4, 2 m_w) wheel side; regions (6, MAX_REGIONS)
+    (rail window, envelope columns, fine core)."""
     mw = W.shape[1]
     mr = R.shape[1]
     return (np.zeros((5, mr)), np.empty((6, mw + 2)), np.empty((6, 2 * mw + 4)),
             np.empty(64, np.int64), np.empty((4, mr)), np.empty((4, 2 * mw + 4)),
-            np.empty((4, MAX_REGIONS), np.int64))
+            np.empty((6, MAX_REGIONS), np.int64))
 
 
 # ------------------------------------------------------------------------------ the search
@@ -375,26 +388,38 @@ def _coarse(W, R, C, pose, side, off, stride, G, Ec):
 
 
 @njit(cache=True)
-def _fine(W, R, C, pose, side, off, Ec, ec0, nec, stride, i0, i1, G, Ef, e):
-    """Gap on every rail sample of [i0, i1), from the envelope on every wheel sample over it
-    (stored from column e of Ef). Returns (first column, count) of those envelope points (the
-    coarse ones for stride 1)."""
+def _fine(W, R, C, pose, side, off, Ec, ec0, nec, stride, i0, i1, c0, c1, G, Ef, e):
+    """Gap on every rail sample of [i0, i1): from the envelope on every wheel sample over the core
+    [c0, c1) (± 1 mm), and from the coarse envelope points outside it (where the gap lies well
+    above the interpenetration level and only sizes the grid's margin). The envelope points are
+    stored from column e of Ef. Returns (first column, count) of them (the coarse ones for
+    stride 1)."""
     if stride == 1:
         return ec0, nec
-    l_lo = R[R_L, i0] - 1e-3
-    l_hi = R[R_L, i1 - 1] + 1e-3
+    l_lo = R[R_L, c0] - 1e-3
+    l_hi = R[R_L, c1 - 1] + 1e-3
     k0 = ec0
     while k0 < ec0 + nec - 1 and Ec[0, k0 + 1] < l_lo:
         k0 += 1
     k1 = ec0 + nec - 1
     while k1 > ec0 and Ec[0, k1 - 1] > l_hi:
         k1 -= 1
-    j0 = int(Ec[5, k0])
-    j1 = int(Ec[5, k1]) + 1
-    e0, ne = envelope(W, C, frame(pose, side, C), off, j0, j1, 1, Ef, e)
-    if ne >= 2:
-        gap_on_rail(R, Ef, e0, ne, i0, i1, 1, G)
-    return e0, ne
+    n = e
+    for k in range(ec0, k0):  # coarse points before the core
+        for r in range(6):
+            Ef[r, n] = Ec[r, k]
+        n += 1
+    f0, nf = envelope(W, C, frame(pose, side, C), off, int(Ec[5, k0]), int(Ec[5, k1]) + 1, 1, Ef, n)
+    if f0 > n:  # the fine part folds over: keep only what follows the fold
+        e = f0
+    n = f0 + nf
+    for k in range(k1 + 1, ec0 + nec):  # coarse points after the core
+        for r in range(6):
+            Ef[r, n] = Ec[r, k]
+        n += 1
+    if n - e >= 2:
+        gap_on_rail(R, Ef, e, n - e, i0, i1, 1, G)
+    return e, n - e
 
 
 @njit(cache=True)
@@ -412,7 +437,7 @@ def min_gap(W, R, C, pose, side, off, stride, S):
         if G[4, i] > 0.0 and G[0, i] < gmin + 1e-6:
             a = max(i - stride, ov0)
             b = min(i + stride + 1, ov1)
-            _fine(W, R, C, pose, side, off, Ec, ec0, nec, stride, a, b, G, Ef, 0)
+            _fine(W, R, C, pose, side, off, Ec, ec0, nec, stride, a, b, a, b, G, Ef, 0)
             for q in range(a, b):
                 if G[4, q] > 0.0 and G[0, q] < best:
                     best = G[0, q]
@@ -450,14 +475,20 @@ def wheel_patches(W, R, C, pose, side, off, dx, dy, size_approach, margin, strid
             a = i
             while i < ov1 and G[4, i] > 0.0 and G[0, i] < level_c:
                 i += stride
-            pad = int((1.0 + margin) * (i - a)) + grow
+            pad = int((0.5 + margin) * (i - a)) + grow
+            core = int(0.25 * (i - a)) + 2 * stride + 8
+            c0 = max(a - core, ov0)
+            c1 = min(i + core, ov1)
             a = max(a - pad, ov0)
             b = min(i + pad, ov1)
             if n_reg > 0 and a <= reg[1, n_reg - 1]:
                 reg[1, n_reg - 1] = b
+                reg[5, n_reg - 1] = c1
             elif n_reg < MAX_REGIONS:
                 reg[0, n_reg] = a
                 reg[1, n_reg] = b
+                reg[4, n_reg] = c0
+                reg[5, n_reg] = c1
                 n_reg += 1
         else:
             i += stride
@@ -470,7 +501,8 @@ def wheel_patches(W, R, C, pose, side, off, dx, dy, size_approach, margin, strid
     for q in range(n_reg):
         a = reg[0, q]
         b = reg[1, q]
-        e0, ne = _fine(W, R, C, pose, side, off, Ec, ec0, nec, stride, a, b, G, Ef, e)
+        e0, ne = _fine(W, R, C, pose, side, off, Ec, ec0, nec, stride, a, b, reg[4, q], reg[5, q], G,
+                       Ef, e)
         reg[2, q] = e0
         reg[3, q] = ne
         e = e0 + ne

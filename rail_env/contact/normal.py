@@ -452,6 +452,13 @@ def _bccg_boxed_direct(table, gap, p, force, approach, load_control, dA, tol, ma
             return d, total, eps, cut, Kc
         _crop(p, i0, i1, j0, j1, force, dA, load_control)
         small = gmin + small_box * max(d_est - gmin, 0.0)
+        if warm:
+            # the first box holds the warm start's support: cropping a converged pressure to a
+            # smaller box would undo it (the non-Hertzian patches reach beyond SMALL_BOX)
+            for i in range(i0, i1):
+                for j in range(j0, j1):
+                    if p[i, j] > 0.0 and gap[i, j] >= small:
+                        small = gap[i, j] + 1e-15 * (1.0 + abs(gap[i, j]))
         d, it, eps, Kc = _solve_verified(table, gap, p, force, approach, load_control, dA, tol,
                                          max_iter - total, (i0, i1, j0, j1), small, Kc)
         d_est = d

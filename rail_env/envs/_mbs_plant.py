@@ -197,12 +197,27 @@ class MbsPlant:
         return self.state.diverged
 
     def converged(self):
-        return ~self.state.diverged  # the fast contact model is explicit (FASTSIM / creep law)
+        """(N,) bool: not diverged, and for contact="detailed" every normal and tangential solve of
+        the last step met its tolerance (the fast contact model is explicit: FASTSIM / creep law)."""
+        ok = ~self.state.diverged
+        info = self.out.info or {}
+        if "converged" in info and np.shape(info["converged"]) == ok.shape:
+            ok = ok & info["converged"]
+        return ok
 
     def contact_fields(self, member, contacts):
-        """FASTSIM fields of the heaviest patch of each requested wheel (fast contact path)."""
+        """Fields of the heaviest patch of each requested wheel: for contact="detailed" those the
+        detailed element computed in the last step (its grid); for "fast" FASTSIM's on a 24 × 24
+        grid at the step's Hertz patch and creepages."""
         from rail_env.contact import fastsim
 
+        el = (self.out.info or {}).get("element")
+        if el is not None and el.n == self.num_envs:
+            out = []
+            for i, side in contacts:
+                patches = el.fields(member, i, side)
+                out.append(max(patches, key=lambda f: f["normal_force"]) if patches else None)
+            return out
         out = []
         for i, side in contacts:
             patches = self.out.branch[member, i, side]  # (n_branch, 4): N, a, b, p0

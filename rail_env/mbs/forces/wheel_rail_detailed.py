@@ -1,17 +1,17 @@
 """The wheel–rail element, contact="detailed": the paper's contact model (§2.3) at the wheelset's
-pose — interpenetration field and rigid slip of each patch (rail_env.contact.gap, Fig. 7), the
-normal problem on the grid (rail_env.contact.solve_normal, eq. 33/37) at the pose's approach,
-and the tangential problem (rail_env.contact.solve_tangential, eq. 40–42, steady rolling) —
-for every wheel of every coach. Slow (Python geometry plus two grid solvers per patch, tens of ms
-per wheel), so it is evaluated once per `step` on the trajectory the fast element integrates:
+pose — interpenetration field and rigid slip of each patch (Fig. 7), the normal problem on the
+grid (eq. 33/37) at the pose's approach and the tangential problem (eq. 40–42, steady rolling) —
+for every wheel of every coach, in one compiled call of the batched element
+(`rail_env.contact.element.DetailedElement`, warm-started from the previous call).
+
+It is still evaluated once per `step` on the trajectory the fast element integrates:
 
     step(model_detailed, state, ...)  →  integrate with the fast element, then replace the
     outputs (contact forces, frictional power, peak pressure) by the detailed solution at the
-    end state (``out.info["detailed"] = True``).
+    end state (``out.info["detailed"] = True``, ``out.info["converged"]`` (N,) the solvers').
 
-That is the comparison the issue asks for — both contact models at identical kinematics — and
-gives the Fig. 16 pressures; coupling the detailed forces back into the equations of motion at
-every Runge–Kutta stage is left for later (it would cost ~10⁴ × the fast right-hand side).
+That is the comparison of both contact models at identical kinematics and gives the Fig. 16
+pressures; the coupling of the detailed forces into the equations of motion is the next step.
 """
 
 from __future__ import annotations
@@ -26,113 +26,55 @@ from rail_env.mbs.forces.wheel_rail import O_FX, O_FZ, O_N, O_P, O_PMAX, O_TX, O
 GRID = 0.75e-3
 
 
-def wheel_detailed(track, pose, velocity, side, mu, material, grid=GRID):
-    """Detailed contact of one wheel: (force (3,) of the rail on the wheel in the track frame [N],
-    creep (tangential) force (3,) [N], frictional power [W], peak pressure [Pa], list of
-    (PatchGeometry, NormalSolution, TangentialSolution)). No contact gives zeros.
+def element(model, n: int, grid: float = GRID, cache: dict | None = None):
+    """A `DetailedElement` for n coaches of the model; with ``cache`` (a State's ``extra``) made
+    once per (n, grid) and kept there: it holds the warm starts and the last fields."""
+    from rail_env.contact.element import DetailedElement
 
-    Narrow patches (flange root, flange) are solved again on a finer grid (grid/2, then grid/4)
-    until every loaded patch is resolved (`NormalSolution.resolved`: at least
-    MIN_ELEMENTS_ACROSS elements in both directions, below which the grid solvers' pressure is
-    not meaningful)."""
-    import warnings
-
-    for g in (grid, grid / 2):
-        with warnings.catch_warnings():  # a coarse attempt that is refined anyway need not warn
-            warnings.simplefilter("ignore", RuntimeWarning)
-            result, resolved = _wheel_on_grid(track, pose, velocity, side, mu, material, g)
-        if resolved:
-            return result
-    return _wheel_on_grid(track, pose, velocity, side, mu, material, grid / 4)[0]
+    key = ("detailed_element", int(n), float(grid))
+    el = None if cache is None else cache.get(key)
+    if el is None:
+        el = DetailedElement(n, len(model.arrays.ws_dof), track=model.contact_geometry.track,
+                             material=model.material, grid=grid)
+        if cache is not None:
+            cache[key] = el
+    return el
 
 
-def _wheel_on_grid(track, pose, velocity, side, mu, material, g):
-    """`wheel_detailed` on one grid size g [m]; returns (result, resolved) — resolved: every loaded
-    patch is (`NormalSolution.resolved`; a grid too coarse for the gap field counts as not
-    resolved)."""
-    from rail_env.contact.gap import contact_patches
-    from rail_env.contact.normal import solve_normal
-    from rail_env.contact.tangential import solve_tangential
-
-    zero = (np.zeros(3), np.zeros(3), 0.0, 0.0, [])
-    try:
-        patches = contact_patches(track, pose, side, dx=g, velocity=velocity)
-    except ValueError as exc:
-        if "finer grid" not in str(exc):
-            return zero, True
-        return zero, False
-    F = np.zeros(3)
-    T = np.zeros(3)
-    P = 0.0
-    pmax = 0.0
-    sols = []
-    resolved = True
-    for pg in patches:
-        if pg.approach <= 0.0:
-            continue
-        ns = solve_normal(pg.gap, pg.dx, pg.dy, material, approach=pg.approach)
-        if ns.force <= 0.0:
-            continue
-        resolved = resolved and ns.resolved
-        # x, y: the spin slip and Mz are about the patch origin, not the (off-centre) grid centre
-        ts = solve_tangential(ns, creepage=pg.creepage, mu=mu, velocity=pg.speed, material=material,
-                              x=pg.x, y=pg.y)
-        ax = pg.axes  # rows: patch x, y, z in the track frame
-        t = ts.force[0] * ax[0] + ts.force[1] * ax[1]
-        T += t
-        F += t + ns.force * ax[2]
-        P += ts.power
-        pmax = max(pmax, float(ns.pressure.max()))
-        sols.append((pg, ns, ts))
-    return (F, T, P, pmax, sols), resolved
-
-
-def poses(model, y):
-    """[(WheelsetPose, velocity keywords)] of every wheelset relative to its track body, for one
-    coach's state vector y (n_y,), and the WheelsetVelocity class. The keywords include x_dot,
-    the wheelset's longitudinal velocity in the moving frame [m/s]: the forward speed of the
-    wheelset is V + x_dot (`evaluate_detailed`); without it ξ would differ from the fast
-    element's by x_dot/V (≈ 7e-4 in hunting)."""
-    from rail_env.contact.gap import WheelsetVelocity
-    from rail_env.contact.geometry import WheelsetPose
-
+def pose_velocity(model, Y, speed):
+    """(pose (n, n_ws, 4), velocity (n, n_ws, 6)) of every wheelset relative to its track body
+    for state vectors Y (n, n_y) at running speeds (n,) [m/s]: y, z, roll, yaw [m, rad] and the
+    forward speed V + ẋ (so that ξ matches the fast element's), ẏ, ż, roll rate, yaw rate, χ̇."""
     a = model.arrays
-    n = a.n_q
-    out = []
+    nq = a.n_q
+    Y = np.atleast_2d(Y)
+    n = Y.shape[0]
+    n_ws = len(a.ws_dof)
+    pose = np.zeros((n, n_ws, 4))
+    vel = np.zeros((n, n_ws, 6))
     for i, d in enumerate(a.ws_dof):
+        q, v = Y[:, d:d + 6], Y[:, nq + d:nq + d + 6]
         bt = a.wr_track[i]
-        t = np.zeros(3)
-        td = np.zeros(3)
-        if bt >= 0:
-            t = y[a.dof[bt]:a.dof[bt] + 3]
-            td = y[n + a.dof[bt]:n + a.dof[bt] + 3]
-        q, v = y[d:d + 6], y[n + d:n + d + 6]
-        pose = WheelsetPose(y=q[1] - t[0] + a.wr_r0 * t[2], z=q[2] - t[1], roll=q[3] - t[2], yaw=q[5])
-        out.append((pose, dict(x_dot=v[0], y_dot=v[1] - td[0], z_dot=v[2] - td[1], roll_rate=v[3] - td[2],
-                               yaw_rate=v[5], chi_dot=v[4])))
-    return out, WheelsetVelocity
+        t = Y[:, a.dof[bt]:a.dof[bt] + 3] if bt >= 0 else np.zeros((n, 3))
+        td = Y[:, nq + a.dof[bt]:nq + a.dof[bt] + 3] if bt >= 0 else np.zeros((n, 3))
+        pose[:, i] = np.stack([q[:, 1] - t[:, 0] + a.wr_r0 * t[:, 2], q[:, 2] - t[:, 1], q[:, 3] - t[:, 2],
+                               q[:, 5]], axis=-1)
+        vel[:, i] = np.stack([np.asarray(speed) + v[:, 0], v[:, 1] - td[:, 0], v[:, 2] - td[:, 1],
+                              v[:, 3] - td[:, 2], v[:, 5], v[:, 4]], axis=-1)
+    return pose, vel
 
 
 def evaluate_detailed(model, y, speed, grid=GRID, mu=None):
     """Detailed forces and creep forces (n_ws, 2, 3) [N], frictional power (n_ws, 2) [W], peak
-    pressure (n_ws, 2) [Pa] and the per-wheel solutions for one coach's state vector y at the
-    running speed [m/s] and friction coefficient mu [-] (default: the model's)."""
-    track = model.contact_geometry.track
+    pressure (n_ws, 2) [Pa] and the per-wheel patch fields ({(wheelset, side): [dict, …]},
+    `DetailedElement.fields`) for one coach's state vector y (n_y,) at the running speed [m/s]
+    and friction coefficient mu [-] (default: the model's)."""
     mu = model.parameters.friction_coefficient if mu is None else float(mu)
-    pv, WV = poses(model, y)
-    n_ws = len(pv)
-    F = np.zeros((n_ws, 2, 3))
-    T = np.zeros((n_ws, 2, 3))
-    P = np.zeros((n_ws, 2))
-    pm = np.zeros((n_ws, 2))
-    sols = {}
-    for i, (pose, vel) in enumerate(pv):
-        vel = dict(vel)
-        velocity = WV(V=float(speed + vel.pop("x_dot")), **{k: float(x) for k, x in vel.items()})
-        for s in range(2):
-            F[i, s], T[i, s], P[i, s], pm[i, s], sols[(i, s)] = wheel_detailed(track, pose, velocity, s, mu, model.material,
-                                                                      grid)
-    return F, T, P, pm, sols
+    el = element(model, 1, grid)
+    pose, vel = pose_velocity(model, np.asarray(y)[None, :], np.array([float(speed)]))
+    o = el.evaluate(pose, vel, mu)
+    fields = {(i, s): el.fields(0, i, s) for i in range(pose.shape[1]) for s in range(2)}
+    return o.force[0], o.creep_force[0], o.power[0], o.max_pressure[0], fields
 
 
 def step_detailed(model, state, control, n_sub, out):
@@ -143,21 +85,25 @@ def step_detailed(model, state, control, n_sub, out):
 
     fast = dataclasses.replace(model, contact="fast")
     out = step(fast, state, control, n_sub, out)
-    for m in range(state.n):
-        if state.diverged[m]:
-            continue
-        F, T, P, pm, _ = evaluate_detailed(model, state.y[m], state.speed[m], mu=state.mu[m])
-        w = out.wheel[m]
-        w[..., O_FX:O_FZ + 1] = F
-        w[..., O_TX:O_TZ + 1] = T
-        w[..., O_P] = P
-        w[..., O_PMAX] = pm
-        w[..., O_N] = np.linalg.norm(F, axis=-1)
-        sig = np.array([1.0, -1.0])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            w[..., O_YQ] = np.where(F[..., 2] > 1.0, -sig * F[..., 1] / F[..., 2], 0.0)
-        out.frictional_power[m] = P
-    out.info = {"detailed": True}
+    live = ~np.asarray(state.diverged, bool)
+    el = element(model, state.n, cache=state.extra)
+    pose, vel = pose_velocity(model, state.y, state.speed)
+    pose[~live] = 0.0  # a frozen member is evaluated at the nominal pose, and its outputs kept
+    vel[~live, :, 0] = np.maximum(vel[~live, :, 0], 1.0)
+    mu = state.mu if state.mu is not None else model.parameters.friction_coefficient
+    o = el.evaluate(pose, vel, mu)
+    w = out.wheel
+    w[live, ..., O_FX:O_FZ + 1] = o.force[live]
+    w[live, ..., O_TX:O_TZ + 1] = o.creep_force[live]
+    w[live, ..., O_P] = o.power[live]
+    w[live, ..., O_PMAX] = o.max_pressure[live]
+    w[live, ..., O_N] = np.linalg.norm(o.force[live], axis=-1)
+    sig = np.array([1.0, -1.0])
+    F = o.force[live]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w[live, ..., O_YQ] = np.where(F[..., 2] > 1.0, -sig * F[..., 1] / F[..., 2], 0.0)
+    out.frictional_power[live] = o.power[live]
+    out.info = {"detailed": True, "converged": o.converged.all(axis=(1, 2)) | ~live, "element": el}
     return out
 
 
