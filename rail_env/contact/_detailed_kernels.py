@@ -42,8 +42,10 @@ N_WRES = 4
 (O_Y, O_Z, O_ROLL, O_YAW, O_CHI, O_IT_EQ, O_IT_FR, O_EQ_OK, O_FR_OK, O_ERR, O_STATUS, O_ROLL0,
  O_Z0) = range(13)
 N_OUT = 13
-#: consistency of the pose with a load-controlled patch: |δ_pose/δ − 1| below this [-]
+#: consistency of the pose with a load-controlled patch: |δ_pose − δ| below POSE_TOL·δ [-] or
+#: POSE_ABS [m] (the piecewise-linear gap of profiles sampled every 20 µm is exact to a few nm)
 POSE_TOL = 1e-3
+POSE_ABS = 1e-8
 # wheelset status
 WS_OK, WS_NO_RIGID_POSE, WS_NO_BALANCE = range(3)
 
@@ -95,6 +97,8 @@ def solve_normal_patch(T, gap, p, approach, force, warm, tol, max_iter):
             s += p[i, j]
     rows, cols, _ = _extent(p)
     resolved = not (0 < min(rows, cols) < 5)
+    if s == 0.0:
+        eps = 0.0  # the pressure vanished (a patch that only just touches): nothing to converge
     return s * dA, d, it, eps, resolved
 
 
@@ -351,18 +355,30 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
                 dz[s] = hertz_kernel(A, B, load / cd, E_star)[3] / cd
     if fixed:
         dz[0] = dz[1] = 0.5 * (dz[0] + dz[1])
+    meta[:, :, G.M_LX] = 0.0  # the first guess's tiny patches set no least levels
+    meta[:, :, G.M_LY] = 0.0
     prev_shape = np.full((2, G.MAX_PATCHES, 4), -1.0)
     fz = np.zeros(2)
     n_p = np.zeros(2, np.int64)
     st = np.zeros(2, np.int64)
-    # secant on log F against log Δz (a Hertz-like law F ∝ Δz^e; e from the last two iterates)
-    dz_old = np.zeros(2)
-    f_old = np.zeros(2)
-    a_old = np.full(2, -1.0)
+    # per side: a root of r(Δz), increasing in Δz, kept in a bracket [lo, hi] once both signs
+    # were seen; a single patch (free roll) is load-controlled and r = δ_pose − δ (Newton on
+    # the approach, first slope cos δ, then the measured one); otherwise r = log(F / target)
+    # (a Hertz-like law F ∝ Δz^e, e from the last two iterates)
+    lo = np.zeros(2)
+    hi = np.full(2, np.inf)
+    lo_at = np.zeros(2)  # the other wheel's Δz when each end was recorded
+    hi_at = np.zeros(2)
+    dz_prev = np.zeros(2)
+    r_prev = np.zeros(2)
+    mode_prev = np.full(2, -1)
+    oy_prev = np.zeros(2)
+    dz_good = dz.copy()
     ok_n = True
     it = 0
     conv = False
     err = np.inf
+    retries = 0
     for it in range(1, max_iter + 1):
         if fixed:
             pose[1] = z0 - dz[0]
@@ -379,55 +395,87 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
                                                     prev_shape[s], 0.0 if fixed else load)
             ok_n = ok_n and ok
             hard = hard or st[s] == G.GRID_TOO_LARGE or st[s] == G.TOO_NARROW
-        if hard:  # a grid the element cannot hold: the caller names grid_size
-            break
-        # single patch under load control: the load is met exactly; the pose must give the
-        # approach that carries it, to POSE_TOL of it (the gap field's shape depends on the pose
-        # only through the contact plane, to second order)
+        if hard:
+            # an overshoot can press a conformal patch (the jump to the flange root) so far in
+            # that its grid outgrows the element: step back towards the last good press
+            if it == 1 or retries >= 8:
+                break  # a grid the element cannot hold even so: the caller names grid_size
+            retries += 1
+            for s in range(2):
+                dz[s] = 0.5 * (dz[s] + dz_good[s])
+            continue
+        dz_good[:] = dz
+        dz_eval = dz.copy()  # the presses this evaluation used (the brackets' reference)
+        conv = True
         err = 0.0
         for s in range(1 if fixed else 2):
-            if not fixed and n_p[s] == 1:
+            mode = 0 if (not fixed and n_p[s] == 1) else 1
+            if mode == 0:
                 d_s = res[s, 0, R_APPROACH]
                 d_p = meta[s, 0, G.M_APPROACH]
-                e_pose = abs(d_p / d_s - 1.0) if d_s > 0.0 else np.inf
-                err = max(err, tol * e_pose / max(tol, POSE_TOL))
-            elif fixed:
-                err = abs((fz[0] + fz[1]) / (2.0 * load) - 1.0)
+                r = d_p - d_s
+                # converged: the pose gives the approach that carries the load, to POSE_TOL of
+                # it or POSE_ABS (the sampled profiles' interpolation error)
+                e_s = abs(r) / max(POSE_TOL * d_s, POSE_ABS)
+                err = max(err, tol * e_s)
+                done = e_s <= 1.0
             else:
-                err = max(err, abs(fz[s] / load - 1.0))
-        if err < tol:
-            conv = True
-            break
-        for s in range(1 if fixed else 2):
-            if not fixed and n_p[s] == 1:
-                # secant on the pose's approach δ_p(Δz) towards the δ that carries the load; the
-                # first slope cos δ (a vertical press), later the measured one (the roll that a
-                # press brings moves a steep flange contact sideways as well)
-                d_p = meta[s, 0, G.M_APPROACH]
+                F = fz[0] + fz[1] if fixed else fz[s]
+                target = 2.0 * load if fixed else load
+                r = math.log(F / target) if F > 0.0 else -np.inf
+                err = max(err, abs(F / target - 1.0))
+                done = abs(F / target - 1.0) < tol
+            conv = conv and done
+            oy = meta[s, 0, G.M_OY] if n_p[s] > 0 else 0.0
+            if mode != mode_prev[s] or (mode == 0 and abs(oy - oy_prev[s]) > 1e-3):
+                # another kind of residual, or the load-controlled patch moved to another place
+                # on the profile (the jump to the flange root): a new bracket
+                lo[s] = 0.0
+                hi[s] = np.inf
+                mode_prev[s] = -1
+            if fixed:  # one unknown: the bracket always holds
+                lo_at[s] = dz[1 - s]
+                hi_at[s] = dz[1 - s]
+            if done:
+                continue
+            # the two wheels are coupled through the roll: a bracket end recorded while the
+            # other wheel was pressed differently no longer holds
+            other = dz_eval[1 - s]
+            if abs(lo_at[s] - other) > 1e-3 * other:
+                lo[s] = 0.0
+            if abs(hi_at[s] - other) > 1e-3 * other:
+                hi[s] = np.inf
+            if r < 0.0:
+                if dz[s] >= lo[s]:
+                    lo[s] = dz[s]
+                    lo_at[s] = other
+            elif dz[s] <= hi[s]:
+                hi[s] = dz[s]
+                hi_at[s] = other
+            if mode == 0:
                 slope = math.cos(meta[s, 0, G.M_DELTA])
-                if a_old[s] >= 0.0 and dz[s] != dz_old[s]:
-                    measured = (d_p - a_old[s]) / (dz[s] - dz_old[s])
+                if mode_prev[s] == 0 and dz[s] != dz_prev[s]:
+                    measured = (r - r_prev[s]) / (dz[s] - dz_prev[s])
                     if 0.05 * slope < measured < 2.0 * slope:
                         slope = measured
-                dz_old[s] = dz[s]
-                a_old[s] = d_p
-                f_old[s] = 0.0
-                dz[s] += (res[s, 0, R_APPROACH] - d_p) / slope
-                continue
-            a_old[s] = -1.0
-            F = fz[0] + fz[1] if fixed else fz[s]
-            target = 2.0 * load if fixed else load
-            if F <= 0.0:
+                new = dz[s] - r / slope
+            elif not math.isfinite(r):
                 new = 2.0 * dz[s] + 1e-6
             else:
                 e = 1.5
-                if f_old[s] > 0.0 and dz_old[s] > 0.0 and dz_old[s] != dz[s] and f_old[s] != F:
-                    e = math.log(F / f_old[s]) / math.log(dz[s] / dz_old[s])
-                    e = min(max(e, 1.0), 3.0)
-                new = dz[s] * (target / F) ** (1.0 / e)
-            dz_old[s] = dz[s]
-            f_old[s] = F
+                if mode_prev[s] == 1 and dz_prev[s] > 0.0 and dz_prev[s] != dz[s] and r != r_prev[s]:
+                    e = min(max((r - r_prev[s]) / math.log(dz[s] / dz_prev[s]), 1.0), 3.0)
+                new = dz[s] * math.exp(-r / e)
+            new = min(max(new, 0.5 * dz[s]), 2.0 * dz[s] + 1e-6)  # no wild steps
+            if not (lo[s] < new < hi[s]) and math.isfinite(hi[s]):
+                new = 0.5 * (lo[s] + hi[s])
+            dz_prev[s] = dz[s]
+            r_prev[s] = r
+            mode_prev[s] = mode
+            oy_prev[s] = oy
             dz[s] = new
+        if conv:
+            break
         if fixed:
             dz[1] = dz[0]
     out[O_Y] = pose[0]

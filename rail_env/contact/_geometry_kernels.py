@@ -451,14 +451,16 @@ def wheel_patches(W, R, C, pose, side, off, dx, dy, size_approach, margin, strid
 
     side 0/1; off (6,): profile offsets (module docstring); dx, dy: grid element [m] (along an
     axis on which a patch spans fewer than MIN_CELLS cells it is gridded at dx/2, dx/4 … down to
-    dx/2^max_level, likewise dy);
+    dx/2^max_level, likewise dy; narrower still, it stays at the finest level — a patch that only
+    just touches — and only max_level = 0 reports TOO_NARROW);
     size_approach: sizing depth [m] for a pose that does not interpenetrate (or to size larger
     grids); margin: grid margin (fraction of the patch size, at least two cells); stride: coarse
     stride (1: every sample); capacity: most elements of a patch grid; S: `scratch`.
     Outputs: meta (MAX_PATCHES, N_META), points (MAX_PATCHES, MAX_POINTS, N_POINT), gaps
     (MAX_PATCHES, capacity): the gap field of patch k, (nx, ny) in C order, in gaps[k, :nx·ny].
-    Returns (status, number of patches); patches are ordered along the rail towards the field
-    side."""
+    On input meta[k, M_LX] and meta[k, M_LY] are the least refinement levels of patch k (zero
+    them for none). Returns (status, number of patches); patches are ordered along the rail
+    towards the field side."""
     G, Ec, Ef, mins, Z, P, reg = S
     ec0, nec, ov0, ov1, gmin_c, imin = _coarse(W, R, C, pose, side, off, stride, G, Ec)
     if imin < 0 or ov1 - ov0 < 3:
@@ -692,32 +694,54 @@ def _patch(R, C, pose, side, off, G, E, e0, ne, a, b, w0, w1, ov0, ov1, level, d
     s_hi = s_r[r1 - 1]
     ext_x = x_hi - x_lo
     ext_y = s_hi - s_lo
-    lx = 0
-    hx = dx
+    # levels never below those the caller left in meta (hysteresis: an iteration that flips a
+    # patch between two levels would see its solution jump)
+    lx = int(meta[M_LX])
+    hx = dx / 2.0 ** lx
     while ext_x / hx < MIN_CELLS:
         if lx >= max_level:
-            return TOO_NARROW
+            if max_level == 0:
+                return TOO_NARROW
+            break  # a patch that only just touches: the finest level, flagged by its solution
         lx += 1
         hx *= 0.5
-    ly = 0
-    hy = dy
+    ly = int(meta[M_LY])
+    hy = dy / 2.0 ** ly
     while ext_y / hy < MIN_CELLS:
         if ly >= max_level:
-            return TOO_NARROW
+            if max_level == 0:
+                return TOO_NARROW
+            break
         ly += 1
         hy *= 0.5
-    ex = max(margin * ext_x, 2.0 * hx)
-    ey = max(margin * ext_y, 2.0 * hy)
     x_org = _lin(s_r, xc, 0.0)
-    nx = int(math.ceil((ext_x + 2 * ex) / hx))
-    ny = int(math.ceil((ext_y + 2 * ey) / hy))
+    while True:
+        ex = max(margin * ext_x, 2.0 * hx)
+        ey = max(margin * ext_y, 2.0 * hy)
+        nx = int(math.ceil((x_hi + ex - x_org) / hx)) - int(math.floor((x_lo - ex - x_org) / hx)) + 1
+        ny = int(math.ceil((s_hi + ey) / hy)) - int(math.floor((s_lo - ey) / hy)) + 1
+        if (nx * ny <= capacity and nx <= N_AXIS and ny <= N_AXIS) or (lx == 0 and ly == 0):
+            break
+        # over the capacity only because of refinement (a least level the patch has outgrown,
+        # or an elongated refined patch): coarsen the axis with more cells
+        if (nx >= ny and lx > 0) or ly == 0:
+            lx -= 1
+            hx *= 2.0
+        else:
+            ly -= 1
+            hy *= 2.0
+    # cell centres on a lattice anchored at the origin (x = k hx, s = m hy): a patch that grows
+    # gains cells at its edge instead of shifting all of them, so its solution is continuous in
+    # the pose (the vertical equilibrium and the warm starts of a time integration need that)
+    k0 = int(math.floor((x_lo - ex - x_org) / hx))
+    m0 = int(math.floor((s_lo - ey) / hy))
+    nx = int(math.ceil((x_hi + ex - x_org) / hx)) - k0 + 1
+    ny = int(math.ceil((s_hi + ey) / hy)) - m0 + 1
     if nx * ny > capacity or nx > N_AXIS or ny > N_AXIS:
         return GRID_TOO_LARGE
-    xc0 = 0.5 * (x_lo + x_hi) - x_org
-    sc = 0.5 * (s_lo + s_hi)
     cos_k = math.cos(alpha - chi_l)
     for j in range(ny):
-        ss = sc + hy * (j - 0.5 * (ny - 1))
+        ss = (m0 + j) * hy
         jj = j if sig > 0 else ny - 1 - j
         if ss < s_r[0] or ss > s_r[nq - 1]:
             for i in range(nx):
@@ -727,7 +751,7 @@ def _patch(R, C, pose, side, off, G, E, e0, ne, a, b, w0, w1, ov0, ov1, level, d
         xc_s = _lin(s_r, xc, ss) - x_org
         kx_s = cos_k / _lin(s_r, rr, ss)
         for i in range(nx):
-            xi = xc0 + hx * (i - 0.5 * (nx - 1))
+            xi = (k0 + i) * hx
             gap[i * ny + jj] = g_s + 0.5 * kx_s * (xi - xc_s) ** 2
     # origin and chord in the side-local frame of the undisplaced rail
     ol, oz = rail_to_local(l0, z0, off, C)
@@ -757,8 +781,8 @@ def _patch(R, C, pose, side, off, G, E, e0, ne, a, b, w0, w1, ov0, ov1, level, d
     meta[M_NPTS] = n_pts
     meta[M_LX] = lx
     meta[M_LY] = ly
-    meta[M_X0] = xc0 - 0.5 * (nx - 1) * hx
-    meta[M_Y0] = sig * sc - 0.5 * (ny - 1) * hy
+    meta[M_X0] = k0 * hx
+    meta[M_Y0] = m0 * hy if sig > 0 else -(m0 + ny - 1) * hy
     meta[M_EXT_X] = ext_x
     meta[M_EXT_Y] = ext_y
     meta[M_DEPTH] = depth_n

@@ -110,6 +110,9 @@ def _geometry_pass(Wt, Rt, Ct, pose, side, off, dx, margin, blocks, n_block, met
     for b in prange(n_block):
         S = (Gb[b], Ecb[b], Efb[b], minsb[b], Zb[b], Pb[b], regb[b])
         for w in range(b * n_w // n_block, (b + 1) * n_w // n_block):
+            for k in range(meta.shape[1]):
+                meta[w, k, G.M_LX] = 0.0  # levels from the patch's own extent alone
+                meta[w, k, G.M_LY] = 0.0
             st, n = G.wheel_patches(Wt, Rt, Ct, pose[w], side[w], off[w], dx, dx, 0.0, margin,
                                     G.COARSE, G.MAX_LEVEL, gaps.shape[2], S, meta[w], points[w],
                                     gaps[w])

@@ -230,7 +230,8 @@ def wheelset_contact(lateral_shift, *, yaw=0.0, roll=None, wheel_load=50e3, mu=0
     it_eq, it_fr = int(out[D.O_IT_EQ]), int(out[D.O_IT_FR])
     if not eq_ok:
         warnings.warn(f"wheelset_contact: vertical equilibrium not reached in {max_iter} iterations "
-                      f"(load error {out[D.O_ERR]:.1e})", RuntimeWarning, stacklevel=2)
+                      f"(relative residual {out[D.O_ERR]:.1e}: the load error, or for a load-controlled "
+                      "patch the pose's approach error scaled to tol)", RuntimeWarning, stacklevel=2)
     result = {}
     for s in (0, 1):
         st, n_p = int(wres[s, D.WR_STATUS]), int(wres[s, D.WR_NP])
@@ -238,8 +239,9 @@ def wheelset_contact(lateral_shift, *, yaw=0.0, roll=None, wheel_load=50e3, mu=0
                                   sv[s, k], pd[s, k], res[s, k], chi, V, tangential) for k in range(n_p)]
         ok = eq_ok and fr_ok and bool(wres[s, D.WR_CONV]) and all(p.normal.converged for p in patches) \
             and all(p.tangential is None or p.tangential.converged for p in patches)
-        result[SIDES[s]] = WheelContact(s, patches, pose, chi, ok, in_contact=n_p > 0,
-                                        reason="" if n_p else G.STATUS_TEXT[st],
+        reason = "" if n_p else ("the wheel is lifted off its rail at this roll" if st == G.NO_INTERPENETRATION
+                                 else G.STATUS_TEXT[st])
+        result[SIDES[s]] = WheelContact(s, patches, pose, chi, ok, in_contact=n_p > 0, reason=reason,
                                         equilibrium_iterations=it_eq, rolling_iterations=it_fr,
                                         equilibrium_converged=eq_ok, rolling_converged=fr_ok)
     return result
