@@ -45,6 +45,9 @@ N_OUT = 13
 #: consistency of the pose with a load-controlled patch: |δ_pose − δ| below POSE_TOL·δ [-] or
 #: POSE_ABS [m] (the piecewise-linear gap of profiles sampled every 20 µm is exact to a few nm)
 POSE_TOL = 1e-3
+#: solver tolerance of the first iterates of the equilibrium and the free-rolling iteration,
+#: whose pose and axle rate are predictions (inexact Newton)
+LOOSE_TOL = 1e-3
 POSE_ABS = 1e-8
 # wheelset status
 WS_OK, WS_NO_RIGID_POSE, WS_NO_BALANCE = range(3)
@@ -192,7 +195,7 @@ def wheel_normal(Wt, Rt, Ct, pose, side, off, dx, dy, size_approach, margin, str
     patch k has the grid of prev_shape[k] = (nx, ny, lx, ly)) and receives the pressures.
     Returns (status, patches, vertical force Σ N cos δ [N], all converged)."""
     st, n_p = G.wheel_patches(Wt, Rt, Ct, pose, side, off, dx, dy, size_approach, margin, stride,
-                              G.MAX_LEVEL, gaps.shape[1], S, meta, points, gaps)
+                              G.MAX_LEVEL, gaps.shape[1], True, S, meta, points, gaps)
     fz = 0.0
     ok = True
     for k in range(n_p):
@@ -340,7 +343,7 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
     dz = np.empty(2)
     for s in range(2):
         st, n_p = G.wheel_patches(Wt, Rt, Ct, pose, s, off, dx, dx, 1e-6, margin, stride,
-                                  G.MAX_LEVEL, gaps.shape[2], S, meta[s], points[s], gaps[s])
+                                  G.MAX_LEVEL, gaps.shape[2], True, S, meta[s], points[s], gaps[s])
         dz[s] = 50e-6
         if n_p > 0:
             q = 0
@@ -390,7 +393,8 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
         hard = False
         for s in range(2):
             st[s], n_p[s], fz[s], ok = wheel_normal(Wt, Rt, Ct, pose, s, off, dx, dx, 0.0, margin,
-                                                    stride, tol_n, 500, nu, Gm, M, built, S,
+                                                    stride, max(tol_n, LOOSE_TOL) if it == 1 else tol_n,
+                                                    500, nu, Gm, M, built, S,
                                                     meta[s], points[s], gaps[s], pres[s], res[s],
                                                     prev_shape[s], 0.0 if fixed else load)
             ok_n = ok_n and ok
@@ -474,8 +478,9 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
             mode_prev[s] = mode
             oy_prev[s] = oy
             dz[s] = new
-        if conv:
+        if conv and it > 1:  # the first iteration's solves were loose
             break
+        conv = False
         if fixed:
             dz[1] = dz[0]
     out[O_Y] = pose[0]
@@ -536,8 +541,8 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
         return
     Fbuf = np.empty(2)
 
-    def torque(chi):
-        """Σ Fx r − M_d at axle rate chi (tangential solves warm from the last ones)."""
+    def torque(chi, tol_k):
+        """Σ Fx r − M_d at axle rate chi (tangential solves to tol_k, warm from the last ones)."""
         g = -M_d
         q = 0
         ok = True
@@ -556,7 +561,7 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
                 svk = sv[s, k, :2 * nx * ny].reshape((2, nx, ny))
                 pdk = pd[s, k, :nx * ny].reshape((nx, ny))
                 Mz, P, itt, eps = solve_tangential_patch(T, x, yy, bound, contact, kxx, kyy, kxy,
-                                                         tk, sk, xi, eta, phi, V, tol_t, 500, svk,
+                                                         tk, sk, xi, eta, phi, V, tol_k, 500, svk,
                                                          pdk, Fbuf)
                 r[R_FX] = Fbuf[0]
                 r[R_FY] = Fbuf[1]
@@ -586,7 +591,9 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
             slope += K * (r[R_DXI] - r[R_DPHI] * r[R_YC])
             g_lin += K * (r[R_XI] - r[R_PHI] * r[R_YC] + chi0 * (r[R_DXI] - r[R_DPHI] * r[R_YC]))
     chi_a = chi0 - g_lin / slope if slope > 0.0 else chi0
-    g_a, ok_t = torque(chi_a)
+    # inexact Newton: the first rate is a prediction, so its solve need not be tight (the
+    # Gauss–Seidel sweeps from zero are most of the cost); every later one is solved to tol_t
+    g_a, ok_t = torque(chi_a, max(tol_t, LOOSE_TOL))
     n_fr = 1
     lo = -np.inf
     hi = np.inf
@@ -594,7 +601,7 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
     g_hi = 0.0
     chi_b = chi_a
     g_b = g_a
-    conv_t = abs(g_a) <= max(tol * scale, 1e-3)
+    conv_t = False  # the first solve was loose: at least one at tol_t
     while not conv_t and n_fr < 40:
         # the torque grows with χ̇: keep the bracket of the root
         if g_b > 0.0:
@@ -615,7 +622,7 @@ def wheelset_kernel(Wt, Rt, Ct, y, yaw, roll_fixed, load, mu, V, M_d, dx, margin
                 new = hi - 2.0 * abs(step)
         chi_a, g_a = chi_b, g_b
         chi_b = new
-        g_b, ok_t = torque(chi_b)
+        g_b, ok_t = torque(chi_b, tol_t)
         n_fr += 1
         conv_t = abs(g_b) <= max(tol * scale, 1e-3)
     out[O_CHI] = chi_b

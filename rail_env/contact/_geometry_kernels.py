@@ -446,7 +446,7 @@ def min_gap(W, R, C, pose, side, off, stride, S):
 
 @njit(cache=True)
 def wheel_patches(W, R, C, pose, side, off, dx, dy, size_approach, margin, stride, max_level,
-                  capacity, S, meta, points, gaps):
+                  capacity, anchored, S, meta, points, gaps):
     """All contact patches of one wheel at ``pose`` (y, z, roll, yaw) [m, rad] (gap.contact_patches).
 
     side 0/1; off (6,): profile offsets (module docstring); dx, dy: grid element [m] (along an
@@ -455,7 +455,9 @@ def wheel_patches(W, R, C, pose, side, off, dx, dy, size_approach, margin, strid
     just touches — and only max_level = 0 reports TOO_NARROW);
     size_approach: sizing depth [m] for a pose that does not interpenetrate (or to size larger
     grids); margin: grid margin (fraction of the patch size, at least two cells); stride: coarse
-    stride (1: every sample); capacity: most elements of a patch grid; S: `scratch`.
+    stride (1: every sample); capacity: most elements of a patch grid; anchored: the cell centres
+    on a lattice anchored at the patch origin (continuous in the pose: the equilibrium and the
+    time integration), else centred on the patch's extent; S: `scratch`.
     Outputs: meta (MAX_PATCHES, N_META), points (MAX_PATCHES, MAX_POINTS, N_POINT), gaps
     (MAX_PATCHES, capacity): the gap field of patch k, (nx, ny) in C order, in gaps[k, :nx·ny].
     On input meta[k, M_LX] and meta[k, M_LY] are the least refinement levels of patch k (zero
@@ -550,8 +552,32 @@ def wheel_patches(W, R, C, pose, side, off, dx, dy, size_approach, margin, strid
                     n_in += 1
             if n_in == 0:
                 continue
-            st = _patch(R, C, pose, side, off, G, E, reg[2, q], reg[3, q], a, b, a0, b0, ov0,
-                        ov1, level, depth, dx, dy, margin, max_level, capacity, points[n_p, deep],
+            # the rail samples this patch owns: up to the crest of the gap towards the run before
+            # and the run after it (a neighbouring patch has its own plane and grid; seen in
+            # this patch's plane its interpenetration must not be counted again)
+            own0 = a0
+            if a > a0:
+                c = a - 1
+                top = g[c]
+                for q2 in range(a - 1, a0 - 1, -1):
+                    if G[4, q2] > 0.0 and g[q2] < level:
+                        break
+                    if g[q2] > top:
+                        top = g[q2]
+                        c = q2
+                own0 = c if q2 > a0 or (G[4, a0] > 0.0 and g[a0] < level) else a0
+            own1 = b0
+            c = b
+            top = g[b] if b < b0 else 0.0
+            for q2 in range(b, b0):
+                if G[4, q2] > 0.0 and g[q2] < level:
+                    own1 = c + 1
+                    break
+                if g[q2] > top:
+                    top = g[q2]
+                    c = q2
+            st = _patch(R, C, pose, side, off, G, E, reg[2, q], reg[3, q], a, b, own0, own1, ov0,
+                        ov1, level, depth, dx, dy, margin, max_level, capacity, anchored, points[n_p, deep],
                         n_in, Z, P, meta[n_p], gaps[n_p])
             if st != OK:
                 status = st
@@ -582,7 +608,7 @@ FAR = 1.0
 
 @njit(cache=True)
 def _patch(R, C, pose, side, off, G, E, e0, ne, a, b, w0, w1, ov0, ov1, level, depth, dx, dy,
-           margin, max_level, capacity, deep, n_pts, Z, P, meta, gap):
+           margin, max_level, capacity, anchored, deep, n_pts, Z, P, meta, gap):
     """One patch from the run [a, b) of interpenetrating rail samples (gap._patch): contact plane
     from the chord, normal separation on the rail samples of the fine window [w0, w1) around the
     run (the envelope points E[:, e0:e0+ne] over it), the grid sized from the extent of the
@@ -682,6 +708,17 @@ def _patch(R, C, pose, side, off, G, E, e0, ne, a, b, w0, w1, ov0, ov1, level, d
         r1 += 1
     gn_min = gn[r0:r1].min()
     approach = max(-gn_min, 0.0)
+    # this patch's basin: up to the crests of g_n on either side of its run. Beyond a crest lies
+    # a neighbouring patch (the flange root beside the tread), which has its own grid and plane;
+    # its cells here are kept out (FAR), or its contact would be counted twice
+    c_lo = r0
+    while c_lo > 0 and gn[c_lo - 1] >= gn[c_lo]:
+        c_lo -= 1
+    c_hi = r1 - 1
+    while c_hi < nq - 1 and gn[c_hi + 1] >= gn[c_hi]:
+        c_hi += 1
+    s_crest_lo = s_r[c_lo] if c_lo > 0 else -np.inf
+    s_crest_hi = s_r[c_hi] if c_hi < nq - 1 else np.inf
     chi_l = sig * pose[2]
     x_lo = np.inf
     x_hi = -np.inf
@@ -730,20 +767,28 @@ def _patch(R, C, pose, side, off, G, E, e0, ne, a, b, w0, w1, ov0, ov1, level, d
         else:
             ly -= 1
             hy *= 2.0
-    # cell centres on a lattice anchored at the origin (x = k hx, s = m hy): a patch that grows
-    # gains cells at its edge instead of shifting all of them, so its solution is continuous in
-    # the pose (the vertical equilibrium and the warm starts of a time integration need that)
-    k0 = int(math.floor((x_lo - ex - x_org) / hx))
-    m0 = int(math.floor((s_lo - ey) / hy))
-    nx = int(math.ceil((x_hi + ex - x_org) / hx)) - k0 + 1
-    ny = int(math.ceil((s_hi + ey) / hy)) - m0 + 1
+    if anchored:
+        # cell centres on a lattice anchored at the origin (x = k hx, s = m hy): a patch that
+        # grows gains cells at its edge instead of shifting all of them, so its solution is
+        # continuous in the pose (the vertical equilibrium and the warm starts of a time
+        # integration need that)
+        x0 = math.floor((x_lo - ex - x_org) / hx) * hx
+        s0 = math.floor((s_lo - ey) / hy) * hy
+        nx = int(math.ceil((x_hi + ex - x_org) / hx)) - int(round(x0 / hx)) + 1
+        ny = int(math.ceil((s_hi + ey) / hy)) - int(round(s0 / hy)) + 1
+    else:
+        # centred on the patch's extent
+        nx = int(math.ceil((ext_x + 2 * ex) / hx))
+        ny = int(math.ceil((ext_y + 2 * ey) / hy))
+        x0 = 0.5 * (x_lo + x_hi) - x_org - 0.5 * (nx - 1) * hx
+        s0 = 0.5 * (s_lo + s_hi) - 0.5 * (ny - 1) * hy
     if nx * ny > capacity or nx > N_AXIS or ny > N_AXIS:
         return GRID_TOO_LARGE
     cos_k = math.cos(alpha - chi_l)
     for j in range(ny):
-        ss = (m0 + j) * hy
+        ss = s0 + j * hy
         jj = j if sig > 0 else ny - 1 - j
-        if ss < s_r[0] or ss > s_r[nq - 1]:
+        if ss < s_r[0] or ss > s_r[nq - 1] or ss < s_crest_lo or ss > s_crest_hi:
             for i in range(nx):
                 gap[i * ny + jj] = FAR
             continue
@@ -751,7 +796,7 @@ def _patch(R, C, pose, side, off, G, E, e0, ne, a, b, w0, w1, ov0, ov1, level, d
         xc_s = _lin(s_r, xc, ss) - x_org
         kx_s = cos_k / _lin(s_r, rr, ss)
         for i in range(nx):
-            xi = (k0 + i) * hx
+            xi = x0 + i * hx
             gap[i * ny + jj] = g_s + 0.5 * kx_s * (xi - xc_s) ** 2
     # origin and chord in the side-local frame of the undisplaced rail
     ol, oz = rail_to_local(l0, z0, off, C)
@@ -781,8 +826,8 @@ def _patch(R, C, pose, side, off, G, E, e0, ne, a, b, w0, w1, ov0, ov1, level, d
     meta[M_NPTS] = n_pts
     meta[M_LX] = lx
     meta[M_LY] = ly
-    meta[M_X0] = k0 * hx
-    meta[M_Y0] = m0 * hy if sig > 0 else -(m0 + ny - 1) * hy
+    meta[M_X0] = x0
+    meta[M_Y0] = s0 if sig > 0 else -(s0 + (ny - 1) * hy)
     meta[M_EXT_X] = ext_x
     meta[M_EXT_Y] = ext_y
     meta[M_DEPTH] = depth_n

@@ -102,7 +102,7 @@ def _resample(pm, src, ncomp, m, out, nearest):
                 out[c * nx * ny + i * ny + j] = val
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _geometry_pass(Wt, Rt, Ct, pose, side, off, dx, margin, blocks, n_block, meta, points, n_p,
                    status, gaps):
     n_w = pose.shape[0]
@@ -114,8 +114,8 @@ def _geometry_pass(Wt, Rt, Ct, pose, side, off, dx, margin, blocks, n_block, met
                 meta[w, k, G.M_LX] = 0.0  # levels from the patch's own extent alone
                 meta[w, k, G.M_LY] = 0.0
             st, n = G.wheel_patches(Wt, Rt, Ct, pose[w], side[w], off[w], dx, dx, 0.0, margin,
-                                    G.COARSE, G.MAX_LEVEL, gaps.shape[2], S, meta[w], points[w],
-                                    gaps[w])
+                                    G.COARSE, G.MAX_LEVEL, gaps.shape[2], True, S, meta[w],
+                                    points[w], gaps[w])
             if n > meta.shape[1]:
                 n = meta.shape[1]
             status[w] = st
@@ -179,8 +179,8 @@ def _solve_wheel(w, Ct, pose, vel, mu, dx, tol_n, tol_t, max_n, max_t, nu, Gm, M
         if warm:
             pm = prev_meta[w, j_best]
             n0 = int(pm[G.M_NX]) * int(pm[G.M_NY])
-            _resample(pm, prev_pres[w, j_best, :n0], 1, m, pres[w, k], False)
-            _resample(pm, prev_tau[w, j_best, :2 * n0], 2, m, tau[w, k], False)
+            _resample(pm, prev_pres[w, j_best, :n0], 1, m, pres[w, k], True)
+            _resample(pm, prev_tau[w, j_best, :2 * n0], 2, m, tau[w, k], True)
             sf = np.empty(n0)
             for q in range(n0):
                 sf[q] = 1.0 if prev_slip[w, j_best, q] else 0.0
@@ -217,9 +217,11 @@ def _solve_wheel(w, Ct, pose, vel, mu, dx, tol_n, tol_t, max_n, max_t, nu, Gm, M
         pdk = pd[w, k, :n].reshape((nx, ny))
         Fb = np.zeros(2)
         if N > 0.0:
+            # (the slip velocity is not kept, but _outputs writes the power density only
+            # together with it)
             Mz, P, it_t, eps_t = D.solve_tangential_patch(T, x, y, bound, contact, kxx, kyy, kxy,
                                                           tk, sk, xi, eta, phi, V, tol_t, max_t,
-                                                          None, pdk, Fb)
+                                                          np.empty((2, nx, ny)), pdk, Fb)
         else:
             pdk[:, :] = 0.0
             Mz, P, it_t, eps_t = 0.0, 0.0, 0, 0.0
@@ -231,7 +233,6 @@ def _solve_wheel(w, Ct, pose, vel, mu, dx, tol_n, tol_t, max_n, max_t, nu, Gm, M
         r[D.R_EPS_T] = eps_t
         ok = eps_n < tol_n and eps_t < tol_t
         r[D.R_CONV] = 1.0 if ok else 0.0
-        conv = conv and ok
         pmax = 0.0
         for q in range(n):
             pmax = max(pmax, pres[w, k, q])
@@ -277,10 +278,18 @@ def _solve_wheel(w, Ct, pose, vel, mu, dx, tol_n, tol_t, max_n, max_t, nu, Gm, M
         o[E_MZ] += ax * fy - ay * fx
         o[E_MY] += -r[D.R_MZ] * sd
         o[E_MZ] += r[D.R_MZ] * cd
+    # the wheel has converged when every patch's residual, weighted by its share of the wheel's
+    # normal force, is within tolerance: a patch that only just touches (a few elements, N a
+    # thousandth of the wheel's) can stall the CG at a relative change of 1e-3 without moving
+    # the wheel's force by more than tol
+    for k in range(n_p[w]):
+        r = res[w, k]
+        share = r[D.R_N] / o[E_N] if o[E_N] > 0.0 else 1.0
+        conv = conv and r[D.R_EPS_N] * share < tol_n and r[D.R_EPS_T] * share < tol_t
     o[E_CONV] = 1.0 if conv else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _solve_pass(Ct, pose, vel, mu, dx, tol_n, tol_t, max_n, max_t, nu, Gm, M, built, n_block,
                 meta, n_p, status, gaps, pres, tau, slip, pd, prev_meta, prev_np, prev_pres,
                 prev_tau, prev_slip, warm_on, res, out):
@@ -319,7 +328,7 @@ class ElementOutput:
     max_pressure: np.ndarray  #: (…) peak pressure [Pa]
     normal_force: np.ndarray  #: (…) sum of the patches' normal forces [N]
     patches: np.ndarray  #: (…) int, number of patches
-    converged: np.ndarray  #: (…) bool: every normal and tangential solve met its tolerance
+    converged: np.ndarray  #: (…) bool: every patch's solves met the tolerance, weighted by its share of the wheel's normal force
     in_contact: np.ndarray  #: (…) bool: the wheel touches its rail
     iterations: np.ndarray  #: (…, 2) int: CG iterations, Gauss–Seidel sweeps (sums over patches)
 

@@ -130,7 +130,8 @@ def point_from_row(side: int, row) -> ContactPoint:
 
 def contact_patches(track: Track, pose: WheelsetPose, side, *, dx: float = DEFAULT_GRID, dy: float | None = None,
                     size_approach: float | None = None, margin: float = 0.25,
-                    velocity: WheelsetVelocity | None = None, offsets=None) -> list[PatchGeometry]:
+                    velocity: WheelsetVelocity | None = None, offsets=None,
+                    anchored: bool = False) -> list[PatchGeometry]:
     """One :class:`PatchGeometry` per separate contact patch of one wheel at ``pose``.
 
     ``dx``, ``dy`` [m] grid steps (``dy`` defaults to ``dx``). The grid covers the region where
@@ -142,7 +143,10 @@ def contact_patches(track: Track, pose: WheelsetPose, side, *, dx: float = DEFAU
     force whose approach is not known yet. With ``velocity`` (:class:`WheelsetVelocity`) the
     creepages and the rigid slip field are filled in. ``offsets`` (2, 6) [m, rad]: per side, the
     wheel profile's and the rail profile's (ℓ, z, roll) offsets in the side-local frame
-    (`rail_env.contact._geometry_kernels`; None: the rigid pose).
+    (`rail_env.contact._geometry_kernels`; None: the rigid pose). ``anchored``: cell centres on
+    a lattice anchored at the patch origin, as `wheelset_contact` and the detailed element grid
+    their patches (the grid then moves continuously with the pose), instead of centred on the
+    patch.
 
     Runs the compiled search (`rail_env.contact._geometry_kernels.wheel_patches`). Raises
     ValueError if the wheel has no contact (off the rail), if neither the pose nor
@@ -165,7 +169,7 @@ def contact_patches(track: Track, pose: WheelsetPose, side, *, dx: float = DEFAU
     gaps = np.empty((K.MAX_PATCHES, cap))
     p = np.array([pose.y, pose.z, pose.roll, pose.yaw])
     st, n = K.wheel_patches(W, R, C, p, i_side, off, dx, dy, size_approach, margin, K.COARSE, 0, cap,
-                            track.kernel_scratch, meta, pts, gaps)
+                            bool(anchored), track.kernel_scratch, meta, pts, gaps)
     name = ("left", "right")[i_side]
     if st == K.TOO_NARROW:
         raise ValueError(f"dx: a patch on the {name} wheel spans fewer than {MIN_CELLS} cells of "

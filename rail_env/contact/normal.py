@@ -167,6 +167,8 @@ def _bccg_core(K, gap, p, force, approach, load_control, dA, tol, max_iter, i0, 
                 num += e[f] * t[f]
                 den += (r[f] - rmean) * t[f]
         if den == 0.0:
+            if G == 0.0:
+                eps = 0.0  # no residual on the contact set: solved (e.g. a single element)
             break
         step = num / den
         # new p; u follows linearly: u −= step·(A t), plus corrections where the projection acted

@@ -197,12 +197,9 @@ def wheelset_contact(lateral_shift, *, yaw=0.0, roll=None, wheel_load=50e3, mu=0
     P, cap = G.MAX_PATCHES, D.CAPACITY
     meta = np.zeros((2, P, G.N_META))
     points = np.zeros((2, P, G.MAX_POINTS, G.N_POINT))
-    gaps = np.empty((2, P, cap))
-    pres = np.zeros((2, P, cap))
-    tau = np.zeros((2, P, 2 * cap))
-    slip = np.zeros((2, P, cap), bool)
-    sv = np.zeros((2, P, 2 * cap))
-    pd = np.zeros((2, P, cap))
+    # the field buffers are the track's (reused: the kernel writes every element it uses, and the
+    # results get copies), so that a call does not fault in megabytes of fresh pages
+    gaps, pres, tau, slip, sv, pd = _buffers(track)
     res = np.zeros((2, P, D.N_RES))
     wres = np.zeros((2, D.N_WRES))
     out = np.zeros(D.N_OUT)
@@ -247,6 +244,21 @@ def wheelset_contact(lateral_shift, *, yaw=0.0, roll=None, wheel_load=50e3, mu=0
     return result
 
 
+def _buffers(track):
+    """(gaps, pres, tau, slip, sv, pd) field buffers of `wheelset_kernel`, made once per track."""
+    from rail_env.contact import _detailed_kernels as D
+    from rail_env.contact import _geometry_kernels as G
+
+    b = track.__dict__.get("_wheelset_buffers")
+    if b is None:
+        shape = (2, G.MAX_PATCHES, D.CAPACITY)
+        two = (2, G.MAX_PATCHES, 2 * D.CAPACITY)
+        b = (np.zeros(shape), np.zeros(shape), np.zeros(two), np.zeros(shape, bool), np.zeros(two),
+             np.zeros(shape))
+        object.__setattr__(track, "_wheelset_buffers", b)
+    return b
+
+
 #: Tracks of recent (wheel, rail) profile pairs: their sampled tables cost ~10 ms to build
 _TRACKS: dict = {}
 
@@ -265,7 +277,7 @@ def _track(wheel, rail):
 
 
 def _patch_contact(side, m, pts, gap_buf, p_buf, t_buf, s_buf, sv_buf, pd_buf, r, chi, V, tangential):
-    """PatchContact from the kernel's rows and buffers of one patch (views, no copies)."""
+    """PatchContact from the kernel's rows and buffers of one patch (the fields copied out)."""
     from rail_env.contact import _detailed_kernels as D
     from rail_env.contact import _geometry_kernels as G
     from rail_env.contact.gap import PatchGeometry, point_from_row
@@ -280,14 +292,14 @@ def _patch_contact(side, m, pts, gap_buf, p_buf, t_buf, s_buf, sv_buf, pd_buf, r
     rigid[0] = V * (creep[0] - creep[2] * y[None, :])
     rigid[1] = V * (creep[1] + creep[2] * x[:, None])
     geo = PatchGeometry(
-        side=side, gap=gap_buf[:n].reshape(nx, ny), approach=float(m[G.M_APPROACH]),
+        side=side, gap=gap_buf[:n].reshape(nx, ny).copy(), approach=float(m[G.M_APPROACH]),
         separation=float(m[G.M_SEPARATION]), dx=dx, dy=dy, x=x, y=y, plane_angle=float(m[G.M_DELTA]),
         origin=m[G.M_OX:G.M_OZ + 1].copy(), rolling_radius=float(m[G.M_RADIUS]),
         rail_position=float(m[G.M_RAIL_Y]), wheel_position=float(m[G.M_WHEEL_S]),
         points=tuple(point_from_row(side, pts[q]) for q in range(int(m[G.M_NPTS]))),
         chord=np.array([m[G.M_PLX:G.M_PLZ + 1], m[G.M_PRX:G.M_PRZ + 1]]), creepage=creep,
         slip_velocity=rigid, speed=V)
-    p = p_buf[:n].reshape(nx, ny)
+    p = p_buf[:n].reshape(nx, ny).copy()
     tol = 1e-5
     normal = NormalSolution(p, float(r[D.R_N]), float(m[G.M_APPROACH]), p > 0.0, int(r[D.R_IT_N]),
                             bool(r[D.R_EPS_N] < tol), float(r[D.R_EPS_N]), dx, dy)
@@ -296,8 +308,9 @@ def _patch_contact(side, m, pts, gap_buf, p_buf, t_buf, s_buf, sv_buf, pd_buf, r
         X = np.broadcast_to(x[:, None], (nx, ny))
         Y = np.broadcast_to(y[None, :], (nx, ny))
         tang = TangentialSolution(
-            traction=t_buf[:2 * n].reshape(2, nx, ny), slip=s_buf[:n].reshape(nx, ny),
-            slip_velocity=sv_buf[:2 * n].reshape(2, nx, ny), power_density=pd_buf[:n].reshape(nx, ny),
+            traction=t_buf[:2 * n].reshape(2, nx, ny).copy(), slip=s_buf[:n].reshape(nx, ny).copy(),
+            slip_velocity=sv_buf[:2 * n].reshape(2, nx, ny).copy(),
+            power_density=pd_buf[:n].reshape(nx, ny).copy(),
             force=np.array([r[D.R_FX], r[D.R_FY]]), moment=float(r[D.R_MZ]), power=float(r[D.R_P]),
             iterations=int(r[D.R_IT_T]), converged=bool(r[D.R_EPS_T] < tol), residual=float(r[D.R_EPS_T]),
             contact=p > 0.0, x=X, y=Y)
