@@ -24,7 +24,7 @@ from rail_env.contact.hertz import hertz_kernel
 from rail_env.contact.influence import table_kernel
 from rail_env.contact.kalker import kalker_kernel
 from rail_env.contact.normal import SMALL_BOX, _bccg_boxed_direct, _extent, _start
-from rail_env.contact.tangential import _gs_windows, _outputs, contact_box
+from rail_env.contact.tangential import _gs_windows, _outputs, _prepare, _rigid_slip, contact_box
 from rail_env.contact._box import target_windows
 
 #: most elements of one patch grid (direct products cost ∝ elements²: ≈ 0.1 s per solve here)
@@ -123,21 +123,11 @@ def tangential_setup(T, p, mu, tau, slip, warm):
     Returns (bound, contact, kxx, kyy, kxy)."""
     nx, ny = p.shape
     bound = np.empty((nx, ny))
-    contact = np.zeros((nx, ny), np.bool_)
-    for i in range(nx):
-        for j in range(ny):
-            bound[i, j] = mu * p[i, j]
-            contact[i, j] = p[i, j] > 0.0
-            if not contact[i, j] or not warm:
-                tau[0, i, j] = 0.0
-                tau[1, i, j] = 0.0
-                slip[i, j] = False
-                continue
-            m = math.sqrt(tau[0, i, j] ** 2 + tau[1, i, j] ** 2)
-            if m > bound[i, j]:
-                c = bound[i, j] / m
-                tau[0, i, j] *= c
-                tau[1, i, j] *= c
+    contact = p > 0.0
+    if not warm:
+        tau[:, :, :] = 0.0
+        slip[:, :] = False
+    _prepare(tau, p, contact, mu, slip.copy(), slip, bound)  # tangential.solve_tangential's
     r0, i0, i1, j0, j1 = contact_box(contact, True)
     if i1 == 0:
         e = np.zeros((0, 0))
@@ -163,10 +153,7 @@ def solve_tangential_patch(T, x, y, bound, contact, kxx, kyy, kxy, tau, slip, xi
         F[1] = 0.0
         return 0.0, 0.0, 0, 0.0
     Wf = np.empty((2, nx, ny))
-    for i in range(nx):
-        for j in range(ny):
-            Wf[0, i, j] = hx * (xi - phi * y[j])
-            Wf[1, i, j] = hx * (eta + phi * x[i])
+    _rigid_slip(Wf, xi, eta, phi, x, y, hx)  # steady rolling: one element of rolling distance
     S = np.zeros((2, nx, ny))
     it, eps = _gs_windows(T[1], T[2], kxx, kyy, kxy, Wf, tau, slip, bound, contact, True, tol,
                           max_iter, 0.7, S)
