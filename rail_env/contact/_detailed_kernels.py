@@ -59,6 +59,22 @@ def masters(n_axis: int = G.N_AXIS):
     return np.zeros((N_LEVELS, N_LEVELS, 4, m, m)), np.zeros((N_LEVELS, N_LEVELS), np.bool_)
 
 
+#: the master tables per (grid, material, size), shared by every caller in the process
+_MASTERS: dict = {}
+
+
+def shared_masters(grid: float, material, n_axis: int = G.N_AXIS):
+    """The process's master tables and ``built`` flags for a grid [m], a `Material` and a table
+    size (the most recent few are kept; filled lazily by the kernels)."""
+    key = (float(grid), material.E, material.nu, int(n_axis))
+    hit = _MASTERS.get(key)
+    if hit is None:
+        hit = _MASTERS[key] = masters(n_axis)
+        while len(_MASTERS) > 4:
+            del _MASTERS[next(iter(_MASTERS))]
+    return hit
+
+
 @njit(cache=True)
 def tables(M, built, lx, ly, dx, dy, nu, Gm, nx, ny):
     """(4, 2nx − 1, 2ny − 1) influence tables (A_n, A_xx, A_yy, A_xy) of an (nx, ny) grid at

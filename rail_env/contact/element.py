@@ -368,7 +368,7 @@ class DetailedElement:
         self._res = np.zeros((n_w, P, D.N_RES))
         self._out = np.zeros((n_w, N_EOUT))
         self._warm = False
-        self._masters, self._built = _masters(self.grid, self.material)
+        self._masters, self._built = D.shared_masters(self.grid, self.material, N_AXIS)
         self._n_block = max(1, min(numba.get_num_threads(), n_w))
         W, R, _ = self.track.tables
         one = G.scratch(W, R)
@@ -445,15 +445,3 @@ class DetailedElement:
                 "lateral": m[G.M_OY] + y * math.cos(m[G.M_DELTA]),
                 "plane_angle": float(m[G.M_DELTA]), "normal_force": float(self._res[w, k, D.R_N])})
         return out
-
-
-_MASTERS: dict = {}
-
-
-def _masters(grid, material):
-    """The element's master influence tables per (grid, material), shared by all elements."""
-    key = (float(grid), material.E, material.nu)
-    hit = _MASTERS.get(key)
-    if hit is None:
-        hit = _MASTERS[key] = D.masters(N_AXIS)
-    return hit

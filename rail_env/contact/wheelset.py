@@ -135,22 +135,6 @@ class WheelContact:
         return len(self.patches) >= 2
 
 
-#: kernel buffers and master influence tables per (grid, material): see _detailed_kernels
-_MASTERS: dict = {}
-
-
-def _masters(grid, material):
-    from rail_env.contact import _detailed_kernels as D
-
-    key = (float(grid), material.E, material.nu)
-    hit = _MASTERS.get(key)
-    if hit is None:
-        hit = _MASTERS[key] = D.masters()
-        while len(_MASTERS) > 4:
-            del _MASTERS[next(iter(_MASTERS))]
-    return hit
-
-
 def wheelset_contact(lateral_shift, *, yaw=0.0, roll=None, wheel_load=50e3, mu=0.3,
                      velocity=DEFAULT_VELOCITY, grid_size=0.75e-3, wheel=None, rail=None, track=None,
                      material: Material | None = None, driving_torque=0.0, tangential=True,
@@ -203,7 +187,7 @@ def wheelset_contact(lateral_shift, *, yaw=0.0, roll=None, wheel_load=50e3, mu=0
     res = np.zeros((2, P, D.N_RES))
     wres = np.zeros((2, D.N_WRES))
     out = np.zeros(D.N_OUT)
-    M, built = _masters(grid, material)
+    M, built = D.shared_masters(grid, material)
     D.wheelset_kernel(Wt, Rt, Ct, y, yaw, roll, W, mu, V, M_d, grid, 0.25, G.COARSE, tol, max_iter,
                       bool(tangential), 1e-5, 1e-5, material.nu, material.G, material.E_star, M, built,
                       kalker_table(material.nu), track.kernel_scratch, meta, points, gaps, pres, tau, slip, sv,
