@@ -1,4 +1,4 @@
-"""Contact mechanics: normal + tangential solves on S1002/UIC60 patches (DESIGN.md §4), the
+"""Contact mechanics: normal + tangential solves on S1002/UIC60 patches (docs/architecture.md §4), the
 paper's Gauss–Seidel reference on the same cases, FASTSIM/Hertz kernels, batched throughput.
 
 Cases (geometry from `wheelset_contact`, so the gap fields are the real profile pair):

@@ -1,4 +1,4 @@
-"""The compiled detailed contact (issue #14, DESIGN.md §4): `wheelset_contact` from Python, the
+"""The compiled detailed contact (issue #14, docs/architecture.md §4): `wheelset_contact` from Python, the
 Manchester-benchmark-style sweep, the public Hertz-with-spin solver pair, and the batched detailed
 element warm-started along a hunting trajectory.
 

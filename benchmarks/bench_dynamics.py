@@ -1,4 +1,4 @@
-"""Vehicle–track dynamics: simulated seconds per wall second (DESIGN §4: rigid coach, fast
+"""Vehicle–track dynamics: simulated seconds per wall second (docs/architecture.md §4: rigid coach, fast
 contact, single env ≥ 100 simulated s per wall s per core).
 
 Cases: one coach, fast contact (the default hybrid creep law — Polach on the tread, FASTSIM on

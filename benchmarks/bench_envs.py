@@ -1,4 +1,4 @@
-"""Environment throughput: RailEnv/Hunting-v0 env steps per second (DESIGN.md §4).
+"""Environment throughput: RailEnv/Hunting-v0 env steps per second (docs/architecture.md §4).
 
 Cases: the single env; the native vector env (``gym.make_vec``) at N = 1, 16, 64, 256; and
 Gymnasium's ``SyncVectorEnv`` over N single envs at the same N (the reference). Budgets: at N = 64

@@ -18,7 +18,7 @@ class Row:
     median_s: float  #: median wall time of one call [s]
     min_s: float  #: fastest call [s]
     max_s: float  #: slowest call [s]
-    budget: str = ""  #: the budget or reference it is judged against (DESIGN.md §4), text
+    budget: str = ""  #: the budget or reference it is judged against (docs/architecture.md §4), text
     ratio: float | None = None  #: speed-up or ratio to the reference, if any
     note: str = ""  #: extra figures (throughput, sizes, accuracy)
 

@@ -1,7 +1,7 @@
 """Wheel–rail contact: geometry (contact points, interpenetration, rigid slip, tables) and
 mechanics (Boussinesq–Cerruti half-space solvers, Hertz, Kalker, FASTSIM, frictional power).
 
-Paper §2.3, eq. 29–43. Public names (DESIGN.md §3) are imported lazily from their modules.
+Paper §2.3, eq. 29–43. Public names (docs/architecture.md §3) are imported lazily from their modules.
 """
 
 from rail_env._lazy import lazy_exports
@@ -37,7 +37,7 @@ _NAMES = {
 
 __getattr__, __dir__ = lazy_exports(__name__, _NAMES)
 
-# ``hertz`` and ``fastsim`` are both modules and the public functions of DESIGN.md §3. Importing
+# ``hertz`` and ``fastsim`` are both modules and the public functions of docs/architecture.md §3. Importing
 # them here binds the package attributes to the functions; without it, the first import of the
 # sub-module would bind the module and shadow the lazy lookup. Cheap: numba compiles on first call.
 from rail_env.contact.fastsim import fastsim  # noqa: E402

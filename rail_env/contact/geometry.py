@@ -9,7 +9,7 @@ the vertical gap between this envelope and the rail profile, in the rail's cross
 
 Frames
 ------
-- **Track frame** (DESIGN.md §2): x along the track, y lateral positive to the LEFT, z up; z = 0
+- **Track frame** (docs/architecture.md §2): x along the track, y lateral positive to the LEFT, z up; z = 0
   is the plane of the tops of the rails.
 - **Side-local frame** of side ``s`` (0 = left, 1 = right; sign σ = +1, −1): ``(x, ℓ, z)`` with
   ``ℓ = σ·y`` the lateral coordinate from the track centre line, positive towards that side's

@@ -1,6 +1,6 @@
 """Precomputed contact geometry over the lateral shift of a wheelset.
 
-- :func:`contact_table` → :class:`ContactTable` (DESIGN.md §3): rigid wheelset on rigid rails,
+- :func:`contact_table` → :class:`ContactTable` (docs/architecture.md §3): rigid wheelset on rigid rails,
   for each lateral shift the roll and vertical position for which both wheels touch, and the
   rolling radii, contact angles and contact positions that follow (the classical Δr function).
 - :func:`branch_table` → :class:`BranchTable`: the fast dynamics path's per-wheel table of

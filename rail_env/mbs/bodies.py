@@ -1,7 +1,7 @@
 """Body types of the multibody model and their (linearised) point kinematics.
 
 Every body is described relative to its nominal position in a reference frame that moves along
-the track with the running speed V(t) (x along the track, y left, z up; DESIGN §2). Rotations are
+the track with the running speed V(t) (x along the track, y left, z up; docs/architecture.md §2). Rotations are
 small (hunting: mrad), so a point at body offset a moves by u + θ × a (first order), and a force
 F applied there contributes F to the translational and a × F to the rotational generalised
 forces — the transpose of the same map, so the linear elements are energy-consistent.

@@ -22,7 +22,7 @@ MODELS = ("rigid", "elastic")
 
 @dataclass(frozen=True, eq=False)
 class SimulationResult:
-    """Time histories of one run (DESIGN §3), sampled every ``output_interval``.
+    """Time histories of one run (docs/architecture.md §3), sampled every ``output_interval``.
 
     Wheelsets 0..3 from the front, side 0 left, 1 right; forces are those of the rail on the
     wheel in the track frame (x along the track, y left, z up).

@@ -69,7 +69,7 @@ def rel(a, b, scale=None):
 
 def test_centred_wheelset_is_mirror_symmetric(track, element):
     # reference: the track is symmetric about its x–z plane (S1002 on UIC60 1:40 on both sides),
-    # so the centred wheelset's right wheel is the mirror image of its left one (DESIGN.md §5,
+    # so the centred wheelset's right wheel is the mirror image of its left one (docs/architecture.md §5,
     # invariants): forces (Fx, −Fy, Fz), moments — pseudo-vectors — (−Mx, My, −Mz), reference
     # point (x, −y, z). The normal problem of the mirrored gap field gives the same pressure to
     # round-off (rel 1e-9); the tangential Gauss–Seidel sweeps the patch in one lateral order, so

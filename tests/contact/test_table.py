@@ -18,7 +18,7 @@ def branches():
 
 
 def test_delta_r_is_odd_and_roll_is_odd():
-    # mirror symmetry of wheelset and track (DESIGN.md §5 invariants)
+    # mirror symmetry of wheelset and track (docs/architecture.md §5 invariants)
     y = np.array([-0.004, -0.001, 0.0, 0.001, 0.004])
     tab = contact_table(y)
     assert np.allclose(tab.delta_r, -tab.delta_r[::-1], atol=1e-12)
@@ -26,7 +26,7 @@ def test_delta_r_is_odd_and_roll_is_odd():
     assert np.allclose(tab.z, tab.z[::-1], atol=1e-12)
     assert np.allclose(tab.contact_angle_left, tab.contact_angle_right[::-1], atol=1e-12)
     assert tab.delta_r[2] == 0.0
-    assert np.all(tab.delta_r[3:] > 0)  # DESIGN.md §2: y > 0 → r_left > r_right
+    assert np.all(tab.delta_r[3:] > 0)  # docs/architecture.md §2: y > 0 → r_left > r_right
     assert np.all(tab.contact_angle_left >= 0)
 
 

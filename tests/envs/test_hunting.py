@@ -1,6 +1,6 @@
 """The single env RailEnv/Hunting-v0 over the plant test double: API conformance, determinism,
 single = vector (N = 1), bad input. References: the Gymnasium and stable-baselines3 env checkers
-(their own definition of a correct env), and exact equality for determinism (DESIGN.md §5.3)."""
+(their own definition of a correct env), and exact equality for determinism (docs/architecture.md §5.3)."""
 
 from __future__ import annotations
 
@@ -44,7 +44,7 @@ def test_same_seed_same_rollout(double_plant, mode):
 
 
 def test_single_equals_vector_n1(double_plant):
-    """DESIGN.md §6: physics written once; the single env and the vector env (N = 1) agree exactly,
+    """docs/architecture.md §6: physics written once; the single env and the vector env (N = 1) agree exactly,
     episode after episode (the vector env autoresets, the single env is reset by hand)."""
     actions = np.random.default_rng(2).uniform(-1, 1, (45, 4))
     single = gym.wrappers.TimeLimit(HuntingEnv(speed_range_kmh=(380, 420), mu_range=(0.2, 0.4)),
@@ -131,7 +131,7 @@ def test_reset_options(double_plant):
 
 
 def test_docstring_spec_matches_code():
-    """The env docstring is its spec (DESIGN.md §6): its observation table's scales are the ones
+    """The env docstring is its spec (docs/architecture.md §6): its observation table's scales are the ones
     the code divides by (rail_env.envs.task.SENSOR_SCALE), and its defaults are the config's."""
     import re
 

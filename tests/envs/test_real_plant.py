@@ -1,6 +1,6 @@
 """RailEnv/Hunting-v0 over the real dynamics of rail_env.mbs (short episodes).
 
-References: exact equality for determinism and for single env = vector env (DESIGN.md §5.3: the
+References: exact equality for determinism and for single env = vector env (docs/architecture.md §5.3: the
 physics is written once, the single env is the batch of one); the Gymnasium and SB3 checkers;
 the rigid-body kinematics of the sensors (closed form, first order in the rotations).
 """

@@ -129,7 +129,7 @@ def test_uic60_first_cross_section_waves(uic60):
 
 
 def test_torsion_constant_converges_with_the_mesh():
-    # DESIGN §5.2: error against the Saint-Venant series on a log–log fit; quadratic elements
+    # docs/architecture.md §5.2: error against the Saint-Venant series on a log–log fit; quadratic elements
     # give the energy-like J with an error close to O(h³–h⁴) on these graded Triangle meshes
     n = np.arange(1, 400, 2)
     J = H * B**3 / 3 * (1 - 192 / np.pi**5 * B / H * np.sum(np.tanh(n * np.pi * H / (2 * B)) / n**5))

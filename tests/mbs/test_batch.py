@@ -1,4 +1,4 @@
-"""Batch-first: one member = the single run (same code, DESIGN §6); per-member divergence and
+"""Batch-first: one member = the single run (same code, docs/architecture.md §6); per-member divergence and
 derailment flags; reset of selected members."""
 
 import numpy as np

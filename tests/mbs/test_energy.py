@@ -1,4 +1,4 @@
-"""Energy balance with damping and friction off (DESIGN §5.3): the mechanical energy of the
+"""Energy balance with damping and friction off (docs/architecture.md §5.3): the mechanical energy of the
 undamped, frictionless coach stays constant under RK4.
 
 On the analytic coned-tread table the normal contact is an exact potential, so the energy is

@@ -1,4 +1,4 @@
-"""rail_env.simulate returns the fields of DESIGN §3 with their shapes and units."""
+"""rail_env.simulate returns the fields of docs/architecture.md §3 with their shapes and units."""
 
 import numpy as np
 

@@ -1,7 +1,7 @@
 """Fast creep-force laws for the wheel–rail element (contact="fast").
 
 Both take Kalker's creepages (ξ, η, φ) of the wheel relative to the rail in the contact frame
-(x rolling direction, y in the contact plane, z the normal into the wheel; DESIGN §2) and return
+(x rolling direction, y in the contact plane, z the normal into the wheel; docs/architecture.md §2) and return
 the forces the rail exerts on the wheel (Fx, Fy) [N], the spin moment Mz [N m] and the
 frictional power [W].
 
