@@ -39,6 +39,7 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 
 from rail_env._validation import choice, finite_scalar
+from rail_env.profiles import formats
 
 _KINDS = ("rail", "wheel")
 
@@ -112,15 +113,18 @@ class Profile:
         return cls(y=y, z=z, name=name, kind=kind)
 
     @classmethod
-    def from_file(cls, path, *, kind: str | None = None, flip_z: bool = False,
+    def from_file(cls, path, *, kind: str | None = None, flip_z: bool | None = False,
                   mirror: bool = False, name: str | None = None) -> "Profile":
         """Read a profile file (SIMPACK .prr/.prw, MiniProf .ban/.whl, two-column text in mm).
 
-        See :func:`rail_env.profiles.io.read_profile` for the formats and coordinate conventions.
+        See :mod:`rail_env.profiles.formats` for the formats and coordinate conventions
+        (``flip_z=None`` detects an upside-down file from its shape).
         """
-        from rail_env.profiles.io import read_profile
-
-        return read_profile(path, kind=kind, flip_z=flip_z, mirror=mirror, name=name)
+        y, z, kind = formats.read_points(path, kind=kind, flip_z=flip_z, mirror=mirror)
+        try:
+            return cls.from_points(y, z, name=name if name is not None else Path(path).stem, kind=kind)
+        except ValueError as err:
+            raise ValueError(f"{path}: {err}") from None
 
     # ------------------------------------------------------------------ parametrisation
     @cached_property
@@ -269,10 +273,9 @@ class Profile:
 
     # ------------------------------------------------------------------ misc
     def to_file(self, path, *, fmt: str | None = None) -> Path:
-        """Write the profile in mm (format from the suffix, see :mod:`rail_env.profiles.io`)."""
-        from rail_env.profiles.io import write_profile
-
-        return write_profile(self, path, fmt=fmt)
+        """Write the profile in mm, atomically (format from the suffix, see
+        :mod:`rail_env.profiles.formats`). Returns the path."""
+        return formats.write_points(self.y, self.z, self.name, self.kind, path, fmt=fmt)
 
     def __repr__(self) -> str:
         return (f"Profile(name={self.name!r}, kind={self.kind!r}, n={self.y.size}, "
