@@ -1,4 +1,4 @@
-"""Training machinery (rail_env.envs.training, rail-env train/evaluate): a tiny PPO run on the real
+"""Training machinery (rail_env.training, rail-env train/evaluate): a tiny PPO run on the real
 plant end to end — train, checkpoint, save, resume, reload, evaluate against the baselines.
 
 References: stable-baselines3 2.x file layout (model zip + VecNormalize pickle, EvalCallback's
@@ -17,7 +17,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from rail_env.cli import main  # noqa: E402
-from rail_env.envs import training as T  # noqa: E402
+from rail_env import training as T  # noqa: E402
 
 
 def test_flange_threshold_is_the_contact_jump_of_the_table():

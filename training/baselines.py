@@ -5,9 +5,9 @@
 - ``zero action``: a = 0, the passive coach without yaw dampers (it hunts at 410 km/h);
 - ``passive yaw dampers``: the reference coach with its passive yaw dampers fitted, a = 0;
 - ``yaw PD (virtual yaw spring)``: a classical PD law on the bogie–carbody relative yaw from the
-  yaw-rate sensors (:class:`rail_env.envs.training.YawPD`).
+  yaw-rate sensors (:class:`rail_env.training.YawPD`).
 
-The classes live in :mod:`rail_env.envs.training` so that ``rail-env evaluate`` uses them too.
+The classes live in :mod:`rail_env.training` so that ``rail-env evaluate`` uses them too.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rail_env.envs.training import (  # noqa: F401  (re-exported)
+from rail_env.training import (  # noqa: F401  (re-exported)
     YawPD, ZeroAction, evaluate, format_table, parse_env_kwargs, passive_yaw_dampers)
 
 

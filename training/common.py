@@ -1,13 +1,13 @@
 """Shared entry point of ``training/ppo.py`` and ``training/sac.py``.
 
 The machinery (TrainConfig, the SB3 vector env with VecNormalize and VecMonitor, callbacks, atomic
-saving, resume) lives in :mod:`rail_env.envs.training`, so that ``rail-env train`` uses the same
+saving, resume) lives in :mod:`rail_env.training`, so that ``rail-env train`` uses the same
 code; these scripts are thin command-line front ends.
 """
 
 from __future__ import annotations
 
-from rail_env.envs.training import (  # noqa: F401  (re-exported for the scripts)
+from rail_env.training import (  # noqa: F401  (re-exported for the scripts)
     ENV_ID, EVAL_SEED_OFFSET, TrainConfig, make_model, make_vec_env, parse_config, save_run, train)
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rail_env.envs.training import add_evaluate_arguments, run_evaluation
+from rail_env.training import add_evaluate_arguments, run_evaluation
 
 
 def main(argv=None) -> int:

@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from rail_env.envs.training import comparison_figure, learning_curve_figure  # noqa: F401
+from rail_env.training import comparison_figure, learning_curve_figure  # noqa: F401
 
 
 def main(argv=None) -> int:

@@ -36,7 +36,7 @@ def run(args) -> int:
     import gymnasium as gym
 
     import rail_env  # noqa: F401  (registers the ids)
-    from rail_env.envs.wrappers import RerunRecorder
+    from rail_env.viz.recording import RerunRecorder
     from rail_env.viz.demo_figure import demo_figure
 
     duration = in_range("--duration", args.duration, 0.0, 600.0, low_open=True)

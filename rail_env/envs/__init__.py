@@ -1,6 +1,7 @@
 """Gymnasium environments: ``RailEnv/Hunting-v0`` as a single env (:class:`HuntingEnv`) and as a
 native batched vector env (:class:`HuntingVectorEnv`), the stable-baselines3 adapter
-(:class:`SB3VecEnv`) and wrappers (:mod:`rail_env.envs.wrappers`). Names are imported lazily."""
+(:class:`SB3VecEnv`); the rerun recorders are in :mod:`rail_env.viz.recording`. Names are imported
+lazily."""
 
 from rail_env._lazy import lazy_exports
 
@@ -11,8 +12,6 @@ _NAMES = {
     "HuntingConfig": "config",
     "UnknownArgumentError": "config",
     "SB3VecEnv": "sb3",
-    "RerunRecorder": "wrappers",
-    "VectorRerunRecorder": "wrappers",
     "register_envs": "registration",
 }
 

@@ -234,3 +234,9 @@ class MbsPlant:
             out.append({"pressure": pressure, "traction": sol.traction, "slip": sol.slip,
                         "power_density": sol.power_density})
         return out
+
+
+def make_plant(options: PlantOptions) -> MbsPlant:
+    """The plant of ``options`` backed by ``rail_env.mbs`` (the environment builds its plant
+    through this function; the environment tests replace it by a test double)."""
+    return MbsPlant(options)

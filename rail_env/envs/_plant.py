@@ -1,8 +1,8 @@
 """The plant: N coaches of ``rail_env.mbs`` behind the small interface the environment needs.
 
 The environment never touches the equations of motion. It talks to a *plant* — N coaches in one
-batch — through the :class:`Plant` protocol below, and :func:`make_plant` builds the one backed by
-``rail_env.mbs`` (issue #4). Keeping the interface this narrow is what lets the single env and the
+batch — through the :class:`Plant` protocol below; ``_mbs_plant.make_plant`` builds the one backed
+by ``rail_env.mbs``. Keeping the interface this narrow is what lets the single env and the
 vector env share every line of physics: both hold a plant, the single env with N = 1.
 
 All arrays are batch-first, SI, float64 unless noted; ``N`` is the number of coaches.
@@ -90,17 +90,3 @@ class Plant(Protocol):
     #   relative to the coach centre;  contact_fields(member, contacts) -> list of dicts (or None
     #   for a contact without patch) with "pressure" (nx, ny) [Pa], "traction" (2, nx, ny) [Pa],
     #   "slip" (nx, ny) bool, "power_density" (nx, ny) [W/m²], for contacts [(wheelset, side)].
-
-
-def make_plant(options: PlantOptions) -> Plant:
-    """Build the plant backed by ``rail_env.mbs`` (issue #4)."""
-    try:
-        from rail_env.mbs import dynamics  # noqa: F401  (the step of issue #4)
-    except ImportError as exc:
-        raise RuntimeError(
-            "RailEnv/Hunting-v0 needs the vehicle–track dynamics of rail_env.mbs (issue #4), "
-            f"which this checkout does not have yet ({exc})"
-        ) from None
-    from rail_env.envs._mbs_plant import MbsPlant
-
-    return MbsPlant(options)

@@ -124,7 +124,7 @@ class HuntingEnv(gym.Env):
     allowed ones; values out of range raise ValueError naming the range.
     The vector version, ``gym.make_vec("RailEnv/Hunting-v0", num_envs=N)``, is
     :class:`rail_env.envs.HuntingVectorEnv`; the rerun recording is the wrapper
-    :class:`rail_env.envs.wrappers.RerunRecorder`.
+    :class:`rail_env.viz.recording.RerunRecorder`.
 
     ## Version history
     - v0: initial version (rail_env 0.1).
@@ -134,7 +134,7 @@ class HuntingEnv(gym.Env):
 
     def __init__(self, render_mode: str | None = None, **kwargs):
         if render_mode is not None:
-            raise ValueError(f"render_mode: must be None (record with rail_env.envs.wrappers."
+            raise ValueError(f"render_mode: must be None (record with rail_env.viz.recording."
                              f"RerunRecorder instead), got {render_mode!r}")
         self.config = HuntingConfig.from_kwargs(**kwargs)
         self._batch = HuntingBatch(1, config=self.config)

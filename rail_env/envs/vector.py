@@ -14,7 +14,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from rail_env._validation import finite_array
-from rail_env.envs import _plant, task
+from rail_env.envs import _mbs_plant, _plant, task
 from rail_env.envs.config import HuntingConfig
 from rail_env.units import to_si
 
@@ -37,7 +37,7 @@ class HuntingBatch:
     def __init__(self, num_envs: int, config: HuntingConfig):
         self.num_envs = int(num_envs)
         self.config = config
-        self.plant = _plant.make_plant(_plant.PlantOptions(
+        self.plant = _mbs_plant.make_plant(_plant.PlantOptions(
             num_envs=self.num_envs, contact=config.contact, action_mode=config.action_mode,
             control_period=config.control_period, model_options=config.model_options))
         n = self.num_envs
@@ -195,7 +195,7 @@ class HuntingVectorEnv(VectorEnv):
                                               or max_episode_steps < 1):
             raise ValueError(f"max_episode_steps: must be an integer >= 1 or None, got {max_episode_steps!r}")
         if render_mode is not None:
-            raise ValueError(f"render_mode: must be None (record with rail_env.envs.wrappers."
+            raise ValueError(f"render_mode: must be None (record with rail_env.viz.recording."
                              f"RerunRecorder instead), got {render_mode!r}")
         self.config = HuntingConfig.from_kwargs(**kwargs)
         self.num_envs = int(num_envs)

@@ -5,6 +5,8 @@ from rail_env._lazy import lazy_exports
 
 _NAMES = {
     "Recorder": "rerun",
+    "RerunRecorder": "recording",
+    "VectorRerunRecorder": "recording",
 }
 
 __getattr__, __dir__ = lazy_exports(__name__, _NAMES)

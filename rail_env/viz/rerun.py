@@ -2,7 +2,7 @@
 
 :class:`Recorder` knows nothing about environments: it is given arrays (SI, the layouts of
 ``rail_env`` — wheelset 0..3 from the front, side 0 = left, 1 = right) and logs them on a
-``sim_time`` timeline. The environment wrapper ``rail_env.envs.wrappers.RerunRecorder`` feeds it
+``sim_time`` timeline. The environment wrapper ``rail_env.viz.recording.RerunRecorder`` feeds it
 from a running env; ``rail-env demo`` uses that.
 
 Entity paths (values in display units, given in the path's last word where it is not SI):

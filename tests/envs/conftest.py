@@ -11,7 +11,7 @@ import importlib.util
 
 import pytest
 
-from rail_env.envs import _plant
+from rail_env.envs import _mbs_plant
 from tests.envs.plant_double import DoublePlant
 
 HAVE_STEP = importlib.util.find_spec("rail_env.mbs.dynamics") is not None
@@ -30,7 +30,7 @@ def double_plant(monkeypatch):
         made.append(DoublePlant(options))
         return made[-1]
 
-    monkeypatch.setattr(_plant, "make_plant", make)
+    monkeypatch.setattr(_mbs_plant, "make_plant", make)
     return made
 
 

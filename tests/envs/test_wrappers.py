@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rail_env.envs.hunting import HuntingEnv
-from rail_env.envs.wrappers import RerunRecorder
+from rail_env.viz.recording import RerunRecorder
 from tests.envs.conftest import REAL, needs_step
 from tests.viz.rrd import read_rrd, tensor
 
@@ -89,7 +89,7 @@ def test_vector_recorder_follows_member(double_plant, tmp_path):
     """Member 1 of a vector env: its lateral displacement series is the member's own, and an
     autoreset logs the final step (from final_info) then the new start, on a continuing timeline."""
     from rail_env.envs.vector import HuntingVectorEnv
-    from rail_env.envs.wrappers import VectorRerunRecorder
+    from rail_env.viz.recording import VectorRerunRecorder
 
     path = tmp_path / "vec.rrd"
     env = VectorRerunRecorder(HuntingVectorEnv(3, max_episode_steps=4), path, index=1)

@@ -12,12 +12,12 @@ import argparse
 import json
 from pathlib import Path
 
-from rail_env.envs.training.config import ENV_ID, EVAL_SEED_OFFSET, parse_env_kwargs
-from rail_env.envs.training.controllers import SB3Policy, YawPD, ZeroAction, passive_yaw_dampers
-from rail_env.envs.training.evaluation import FLANGE_LATERAL, evaluate, format_table, record
-from rail_env.envs.training.figures import comparison_figure, learning_curve_figure
-from rail_env.envs.training.files import atomic_write_text, read_config
-from rail_env.envs.training.models import _zip_class
+from rail_env.training.config import ENV_ID, EVAL_SEED_OFFSET, parse_env_kwargs
+from rail_env.training.controllers import SB3Policy, YawPD, ZeroAction, passive_yaw_dampers
+from rail_env.training.evaluation import FLANGE_LATERAL, evaluate, format_table, record
+from rail_env.training.figures import comparison_figure, learning_curve_figure
+from rail_env.training.files import atomic_write_text, read_config
+from rail_env.training.models import _zip_class
 
 
 def add_evaluate_arguments(p: argparse.ArgumentParser) -> None:

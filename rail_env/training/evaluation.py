@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rail_env.envs.training.config import ENV_ID, EVAL_SEED_OFFSET
-from rail_env.envs.training.controllers import PASSIVE_COACH
+from rail_env.training.config import ENV_ID, EVAL_SEED_OFFSET
+from rail_env.training.controllers import PASSIVE_COACH
 
 #: lateral wheelset displacement [m] beyond which a wheel runs on its flange: on S1002/UIC60 1:40
 #: the contact point jumps from the tread (contact angle 0.13 rad) to the flange root (0.30 rad)
@@ -43,8 +43,9 @@ def evaluate(controllers, *, env_kwargs: dict | None = None, n_episodes: int = 8
     import gymnasium as gym
     import numpy as np
 
-    import rail_env  # noqa: F401
+    from rail_env.envs.registration import register_envs
 
+    register_envs()
     rows = []
     for ctl in controllers:
         kwargs = _merge(env_kwargs or {}, ctl.env_overrides)
@@ -111,9 +112,10 @@ def record(controller, path: Path, *, env_kwargs: dict | None = None, seed: int 
     """One episode of ``controller`` (single env, reset with ``seed``) as a rerun recording."""
     import gymnasium as gym
 
-    import rail_env  # noqa: F401
-    from rail_env.envs.wrappers import RerunRecorder
+    from rail_env.envs.registration import register_envs
+    from rail_env.viz.recording import RerunRecorder
 
+    register_envs()
     kwargs = _merge(env_kwargs or {}, controller.env_overrides)
     kwargs.pop("max_episode_steps", None)
     env = RerunRecorder(gym.make(ENV_ID, max_episode_steps=steps, **kwargs), Path(path))

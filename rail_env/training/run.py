@@ -4,7 +4,7 @@ Sets up the training and evaluation vector envs (VecNormalize: observation and r
 training; the evaluation env only normalises observations, with statistics synced from training),
 the model (new, or loaded with its VecNormalize statistics, the step counter continuing), the SB3
 logger and the callbacks, learns, and saves the final model. Writes into ``config.out`` the files
-listed in :mod:`rail_env.envs.training`.
+listed in :mod:`rail_env.training`.
 """
 
 from __future__ import annotations
@@ -13,17 +13,17 @@ import dataclasses
 import json
 from pathlib import Path
 
-from rail_env.envs.training.callbacks import _callbacks
-from rail_env.envs.training.config import EVAL_SEED_OFFSET, TrainConfig
-from rail_env.envs.training.files import atomic_write_text, norm_path_of, save_run
-from rail_env.envs.training.models import _algo_class, make_model
-from rail_env.envs.training.vec_env import make_vec_env
+from rail_env.training.callbacks import _callbacks
+from rail_env.training.config import EVAL_SEED_OFFSET, TrainConfig
+from rail_env.training.files import atomic_write_text, norm_path_of, save_run
+from rail_env.training.models import _algo_class, make_model
+from rail_env.training.vec_env import make_vec_env
 
 
 def train(config: TrainConfig):
     """Run one training (fresh, or continued from ``config.resume``); returns the model.
 
-    Writes into ``config.out`` the files listed in :mod:`rail_env.envs.training`.
+    Writes into ``config.out`` the files listed in :mod:`rail_env.training`.
     """
     import torch
     from stable_baselines3.common.logger import configure

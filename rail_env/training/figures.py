@@ -1,14 +1,14 @@
 """Figures of a run and of an evaluation: the learning curve and the controller comparison.
 
 matplotlib is imported only when a figure is drawn (Agg backend); figures are written atomically
-(``rail_env.envs.training.files``).
+(``rail_env.training.files``).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from rail_env.envs.training.evaluation import FLANGE_LATERAL
+from rail_env.training.evaluation import FLANGE_LATERAL
 from rail_env.viz._figure import pyplot, save_figure
 
 
@@ -16,7 +16,7 @@ def learning_curve_figure(run_dir: Path, path: Path, reference_returns: dict | N
     """Evaluation return (``eval/evaluations.npz``) and training episode return
     (``progress.csv``, rollout/ep_rew_mean) against env steps; horizontal lines for
     ``reference_returns`` {name: return} (e.g. the baselines from
-    :func:`rail_env.envs.training.evaluate`)."""
+    :func:`rail_env.training.evaluate`)."""
     import csv
 
     plt = pyplot()
@@ -50,7 +50,7 @@ def learning_curve_figure(run_dir: Path, path: Path, reference_returns: dict | N
 
 def comparison_figure(rows, path: Path) -> Path:
     """Wheelset-0 lateral displacement and total frictional power of episode 0 per controller
-    (rows from :func:`rail_env.envs.training.evaluate` with ``trace=True``)."""
+    (rows from :func:`rail_env.training.evaluate` with ``trace=True``)."""
     plt = pyplot()
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True, constrained_layout=True)

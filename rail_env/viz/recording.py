@@ -1,4 +1,4 @@
-"""Wrappers for RailEnv environments — cross-cutting concerns stay out of the step.
+"""Recording wrappers for RailEnv environments — cross-cutting concerns stay out of the step.
 
 - :class:`RerunRecorder` (single env): log every step to rerun — time series of forces, Y/Q,
   lateral displacements, actions and reward, the 3-D scene of the wheelsets on the rails with
@@ -9,7 +9,8 @@
   (autoresets included: the member's final step is logged from ``final_info``).
 
 The recorder itself (``rail_env.viz.rerun.Recorder``) is imported lazily: it needs the ``viz``
-extra, and it sits in the layer to the right of the envs.
+extra (rerun-sdk). These wrappers live in viz, the layer to the right of the envs: they read an
+env, the env knows nothing of them.
 """
 
 from __future__ import annotations

@@ -3,12 +3,12 @@
 rail_env's batched ``HuntingVectorEnv`` (``gym.make_vec``) behind :class:`rail_env.envs.SB3VecEnv`,
 with a guard that turns a numerical error of a plant step into a batch restart (a long run
 survives it), wrapped in VecMonitor (episode statistics, before normalisation). VecNormalize is
-added by :func:`rail_env.envs.training.train`, which owns the normalisation statistics.
+added by :func:`rail_env.training.train`, which owns the normalisation statistics.
 """
 
 from __future__ import annotations
 
-from rail_env.envs.training.config import ENV_ID
+from rail_env.training.config import ENV_ID
 
 
 def make_vec_env(num_envs: int, seed: int, env_kwargs: dict):
@@ -16,9 +16,10 @@ def make_vec_env(num_envs: int, seed: int, env_kwargs: dict):
     import gymnasium as gym
     from stable_baselines3.common.vec_env import VecMonitor
 
-    import rail_env  # noqa: F401  (registers the ids)
+    from rail_env.envs.registration import register_envs
     from rail_env.envs import SB3VecEnv
 
+    register_envs()
     venv = SB3VecEnv(gym.make_vec(ENV_ID, num_envs=num_envs, **env_kwargs))
     venv.seed(seed)
     return VecMonitor(_guarded(venv))
@@ -46,7 +47,7 @@ def _guarded(venv):
                 obs, rew, dones, infos = self.venv.step_wait()
             except (ArithmeticError, ValueError, FloatingPointError) as exc:
                 Guard.errors += 1
-                print(f"rail_env.envs.training: env step raised {exc!r}; batch restarted "
+                print(f"rail_env.training: env step raised {exc!r}; batch restarted "
                       f"({Guard.errors} so far)", file=sys.stderr)
                 last = self._last
                 obs = self.venv.reset()

@@ -9,8 +9,8 @@ limit. SB3 callbacks count calls of the vector env, i.e. steps per env
 
 from __future__ import annotations
 
-from rail_env.envs.training.config import EVAL_SEED_OFFSET, TrainConfig
-from rail_env.envs.training.files import save_run
+from rail_env.training.config import EVAL_SEED_OFFSET, TrainConfig
+from rail_env.training.files import save_run
 
 
 def _callbacks(config: TrainConfig, eval_env):

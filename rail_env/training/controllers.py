@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rail_env.envs.training.files import norm_path_of
-from rail_env.envs.training.models import _algo_class, _zip_class
+from rail_env.training.files import norm_path_of
+from rail_env.training.models import _algo_class, _zip_class
 
 #: lateral distance of the yaw-damper lines from the centre line [m] (HuntingEnv docstring)
 YAW_DAMPER_ARM = 1.25

@@ -16,16 +16,16 @@ Output directory ``out``: ``config.json``, ``progress.csv`` (SB3 logger), ``eval
 
 One concept per module, every public name re-exported here (imported lazily):
 
-- :mod:`~rail_env.envs.training.config` — TrainConfig and its command line, the shared constants;
-- :mod:`~rail_env.envs.training.vec_env` — the SB3 vector env (with the step-error guard);
-- :mod:`~rail_env.envs.training.models` — PPO/SAC construction, the algorithm of a saved model;
-- :mod:`~rail_env.envs.training.callbacks` — evaluation, best model, checkpoints, wall-time limit;
-- :mod:`~rail_env.envs.training.run` — :func:`train`, one run, fresh or resumed;
-- :mod:`~rail_env.envs.training.files` — atomic writes and the files of a run directory;
-- :mod:`~rail_env.envs.training.controllers` — baselines and a saved policy as controllers;
-- :mod:`~rail_env.envs.training.evaluation` — held-out evaluation, its table, a rerun recording;
-- :mod:`~rail_env.envs.training.figures` — learning curve and controller comparison;
-- :mod:`~rail_env.envs.training.report` — the evaluation run behind ``rail-env evaluate``.
+- :mod:`~rail_env.training.config` — TrainConfig and its command line, the shared constants;
+- :mod:`~rail_env.training.vec_env` — the SB3 vector env (with the step-error guard);
+- :mod:`~rail_env.training.models` — PPO/SAC construction, the algorithm of a saved model;
+- :mod:`~rail_env.training.callbacks` — evaluation, best model, checkpoints, wall-time limit;
+- :mod:`~rail_env.training.run` — :func:`train`, one run, fresh or resumed;
+- :mod:`~rail_env.training.files` — atomic writes and the files of a run directory;
+- :mod:`~rail_env.training.controllers` — baselines and a saved policy as controllers;
+- :mod:`~rail_env.training.evaluation` — held-out evaluation, its table, a rerun recording;
+- :mod:`~rail_env.training.figures` — learning curve and controller comparison;
+- :mod:`~rail_env.training.report` — the evaluation run behind ``rail-env evaluate``.
 
 Needs the ``train`` extra (stable-baselines3, torch); the modules import it only when used.
 """

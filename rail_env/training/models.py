@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from rail_env.envs.training.config import TrainConfig
+from rail_env.training.config import TrainConfig
 
 
 def make_model(env, config: TrainConfig):
