@@ -49,6 +49,14 @@ def in_range(name: str, value, low: float = -math.inf, high: float = math.inf, *
     return x
 
 
+def integer(name: str, value, low: int, high: int) -> int:
+    """Return ``value`` as int if it is a whole number in [low, high]; raise naming the range otherwise."""
+    x = in_range(name, value, low, high)
+    if x != int(x) or isinstance(value, bool):
+        raise ValueError(f"{name}: must be a whole number in [{low}, {high}], got {value!r}")
+    return int(x)
+
+
 def positive(name: str, value) -> float:
     """Return ``value`` as float if it is finite and > 0."""
     return in_range(name, value, 0.0, math.inf, low_open=True)

@@ -10,24 +10,22 @@
     state.reasons(); reset_members(state, mask, static_state(model, k, ...)) restarts members;
     step(..., n_sub=0) evaluates the outputs of the current state without advancing it.
 
-Stages: validate the control → integrate ``n_sub`` RK4 steps of ``model.dt`` in one numba call
-(`integrators.advance`, whose right-hand side is the recipe `rhs.rhs`) → flags and line strokes.
+Stages: validate the inputs → integrate ``n_sub`` RK4 steps of ``model.dt`` in one numba call
+(`integrators.integrate`: kinematics and force elements in the recipe `rhs.rhs`, RK4, the
+monitors) — for contact="detailed" in blocks between the detailed element's solves
+(`multirate`) → the yaw-damper line strokes.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
+from rail_env.mbs import multirate
 from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_U, O_YC, O_YQ
-from rail_env.mbs.integrators import advance, advance_serial
+from rail_env.mbs.integrators import integrate
 from rail_env.mbs.model import Model, State
-
-
-#: batches at least this large are integrated in parallel over the members (numba prange)
-PARALLEL_THRESHOLD = 4
 
 
 @dataclass(eq=False)
@@ -95,10 +93,29 @@ class StepOutput:
 def step(model: Model, state: State, control=None, n_sub: int | None = None,
          out: StepOutput | None = None) -> StepOutput:
     """Advance ``state`` (N coaches) in place by ``n_sub`` integrator steps of ``model.dt``
-    (default: 10 ms of simulated time; 0 only evaluates the outputs) under the actuator commands ``control`` (N, n_act) in
-    physical units (N, N s/m or N m; see `forces.actuators`), held over the interval.
-    Diverged members are skipped (reset them with `model.reset_members`). Returns the outputs
-    (written into ``out`` if given)."""
+    (default: 10 ms of simulated time; 0 only evaluates the outputs) under the actuator commands
+    ``control`` (N, n_act) in physical units (N, N s/m or N m; see `forces.actuators`), held over
+    the interval. Diverged members are skipped (reset them with `model.reset_members`). Returns
+    the outputs (written into ``out`` if given)."""
+    control, n_sub = _inputs(model, state, control, n_sub)
+    out = StepOutput.allocate(model, state.n) if out is None else out
+    if state.mu is None:
+        state.mu = np.full(state.n, model.parameters.friction_coefficient)
+    if model.contact == "detailed":
+        # kinematics → detailed and fast elements → held correction → integrator with the
+        # monitors, every model.detailed_every steps
+        multirate.advance(model, state, control, n_sub, out)
+    else:
+        # kinematics, force elements, RK4 and the monitors in one compiled loop (`rhs.rhs` is
+        # the recipe of the force elements); no correction held
+        integrate(model, state, control, n_sub, out, *_no_correction(model, state.n))
+        out.info = {}
+    _line_strokes(model, state, out)
+    return out
+
+
+def _inputs(model: Model, state: State, control, n_sub):
+    """The validated control (N, n_act) and number of steps."""
     n = state.n
     a = model.arrays
     if n_sub is None:
@@ -113,28 +130,25 @@ def step(model: Model, state: State, control=None, n_sub: int | None = None,
                          f"{model.action_mode!r}, got {control.shape}")
     if not np.all(np.isfinite(control)):
         raise ValueError("control: must be finite")
-    if model.contact == "detailed":
-        from rail_env.mbs.forces.wheel_rail_detailed import step_detailed
+    return control, int(n_sub)
 
-        return step_detailed(model, state, control, int(n_sub), out)
-    if out is None:
-        out = StepOutput.allocate(model, n)
-    f = out.flags
-    f[:, 0] = state.derailed
-    f[:, 1] = state.diverged
-    f[:, 2] = state.reason
-    if state.mu is None:
-        state.mu = np.full(n, model.parameters.friction_coefficient)
-    args = (a, state.y, state.t, state.speed, state.speed_rate, control, state.mu, int(n_sub), model.dt,
-            state.nadal_timer, f, out.wheel, out.branch, out.yaw_damper_stroke, out.yaw_damper_force,
-            out.acceleration, out.frictional_power)
-    if n >= PARALLEL_THRESHOLD:
-        advance(*args, numba.get_num_threads())
-    else:
-        advance_serial(*args)
-    state.derailed[:] = f[:, 0] != 0
-    state.diverged[:] = f[:, 1] != 0
-    state.reason[:] = f[:, 2]
+
+_ZEROS: dict = {}
+
+
+def _no_correction(model: Model, n: int):
+    """Zero held corrections (hq (n, n_q), hw (n, n_ws, 2, N_OUT)) for the fast model, shared."""
+    key = (n, model.arrays.n_q, model.n_wheelsets)
+    z = _ZEROS.get(key)
+    if z is None:
+        z = _ZEROS[key] = (np.zeros((n, model.arrays.n_q)), np.zeros((n, model.n_wheelsets, 2, N_OUT)))
+        while len(_ZEROS) > 8:
+            del _ZEROS[next(iter(_ZEROS))]
+    return z
+
+
+def _line_strokes(model: Model, state: State, out: StepOutput) -> None:
+    """Strokes along the four yaw-damper lines (an output, whether dampers are fitted or not)."""
+    a = model.arrays
     if out.yaw_damper_line_stroke is not None and a.yl_idx.shape[0]:
         out.yaw_damper_line_stroke[:] = np.einsum("rk,nrk->nr", a.yl_val, state.y[:, a.yl_idx])
-    return out

@@ -40,6 +40,7 @@ frozen at its last finite state and flagged) and derailment (Nadal Y/Q above the
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -49,10 +50,14 @@ from rail_env.mbs.rhs import _work, rhs, rhs_inline
 
 #: minimum running speed the run-down is clamped to [m/s] (creepages divide by V)
 V_MIN = 1.0
+#: batches at least this large are integrated in parallel over the members (numba prange)
+PARALLEL_THRESHOLD = 4
+#: State.reason codes the compiled loop sets (`rail_env.mbs.model.REASONS`)
+NON_FINITE, OUT_OF_BOUNDS, NADAL, FLANGE_CLIMB = 1, 2, 3, 4
 
 
 @njit(cache=True, inline="always")
-def rk4_step(A, y, V, Vdot, u, mu, dt, k1, k2, k3, k4, yt, w, e_fric, start):
+def rk4_step(A, y, V, Vdot, u, mu, hq, hw, dt, k1, k2, k3, k4, yt, w, e_fric, start):
     """One RK4 step of length dt [s] in place on y; adds the frictional energy of the step
     (RK-weighted) per wheel into e_fric (n_ws, 2) [J]; copies the per-wheel outputs at the start
     of the step into ``start`` (n_ws, 2, N_OUT)."""
@@ -79,7 +84,7 @@ def rk4_step(A, y, V, Vdot, u, mu, dt, k1, k2, k3, k4, yt, w, e_fric, start):
                 yt[i] = y[i] + dt * k3[i]
             k = k4
             c = 1.0
-        rhs_inline(A, yt, V + c * dt * Vdot, Vdot, u, mu, k, w)
+        rhs_inline(A, yt, V + c * dt * Vdot, Vdot, u, mu, hq, hw, k, w)
         if stage == 0:  # (element-wise: a slice assignment may allocate, and the loop runs without NRT)
             wh = w[1]
             for i in range(wh.shape[0]):
@@ -107,8 +112,8 @@ def _acc_power(wheel, h, e):
 # error_model="numpy": a division by zero gives inf/nan, which the divergence check below turns
 # into a flagged member, instead of a ZeroDivisionError that would stop the whole batch.
 @njit(cache=True, _nrt=False, error_model="numpy")
-def _substeps(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, k1, k2, k3, k4, yt, y0, w, start,
-              e_fric):
+def _substeps(A, y, t, speed, rate, u, mu, hq, hw, n_sub, dt, timer, flags, k1, k2, k3, k4, yt, y0, w,
+              start, e_fric):
     """The ``n_sub`` steps of `_advance_one` on preallocated scratch (k1..k4, yt, y0 (n_y,), w the
     `_work` tuple, start (n_ws, 2, N_OUT), e_fric (n_ws, 2)); returns the number of steps done."""
     n_y = y.shape[0]
@@ -127,7 +132,7 @@ def _substeps(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, k1, k2, k3, 
         n_in = int(np.ceil(A.creep_rate * dt / (1.5 * max(V, V_MIN))))
         h = dt / n_in
         for j in range(n_in):
-            rk4_step(A, y, V + j * h * Vd, Vd, u, mu, h, k1, k2, k3, k4, yt, w, e_fric, start)
+            rk4_step(A, y, V + j * h * Vd, Vd, u, mu, hq, hw, h, k1, k2, k3, k4, yt, w, e_fric, start)
         project(A, y[n_fr0:])
         bad = 0
         for i in range(n_y):
@@ -141,7 +146,7 @@ def _substeps(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, k1, k2, k3, 
             for i in range(n_y):
                 y[i] = y0[i]
             flags[1] = 1
-            flags[2] = bad
+            flags[2] = NON_FINITE if bad == 1 else OUT_OF_BOUNDS
             break
         speed[0] = V + Vd * dt
         t[0] += dt
@@ -157,10 +162,10 @@ def _substeps(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, k1, k2, k3, 
                 if flags[0] == 0:
                     if timer[i, j] >= A.nadal_time:
                         flags[0] = 1
-                        flags[2] = 3
+                        flags[2] = NADAL
                     elif wheel[i, j, O_U] > A.u_climb:
                         flags[0] = 1
-                        flags[2] = 4
+                        flags[2] = FLANGE_CLIMB
     return done
 
 
@@ -173,7 +178,7 @@ def _scratch(A, n_y, wheel_shape, power_shape):
 
 
 @njit(cache=True, error_model="numpy")
-def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out, branch_out,
+def _advance_one(A, y, t, speed, rate, u, mu, hq, hw, n_sub, dt, timer, flags, wheel_out, branch_out,
                  stroke_out, force_out, acc_out, power_out, scratch):
     """Advance one coach (friction coefficient mu); flags = [derailed, diverged, reason] (int64
     (3,)); scratch from `_scratch`. Returns nothing."""
@@ -181,11 +186,11 @@ def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out
     for i in range(e_fric.shape[0]):
         for j in range(e_fric.shape[1]):
             e_fric[i, j] = 0.0
-    done = _substeps(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, k[0], k[1], k[2], k[3], k[4],
+    done = _substeps(A, y, t, speed, rate, u, mu, hq, hw, n_sub, dt, timer, flags, k[0], k[1], k[2], k[3], k[4],
                      k[5], w, start, e_fric)
     # outputs at the end state
     k1 = k[0]
-    rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, k1, w)
+    rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, hq, hw, k1, w)
     wheel_out[:] = w[1]
     branch_out[:] = w[2]
     stroke_out[:] = w[3]
@@ -198,26 +203,27 @@ def _advance_one(A, y, t, speed, rate, u, mu, n_sub, dt, timer, flags, wheel_out
 
 
 @njit(cache=True)
-def advance_serial(A, Y, T, speed, rate, U, mu, n_sub, dt, timer, flags, wheel_out, branch_out, stroke_out,
-                   force_out, acc_out, power_out):
+def advance_serial(A, Y, T, speed, rate, U, mu, HQ, HW, n_sub, dt, timer, flags, wheel_out, branch_out,
+                   stroke_out, force_out, acc_out, power_out):
     """As `advance`, on one thread (for N = 1 and small batches, where waking a thread pool on a
     loaded machine costs more than it saves)."""
     scratch = _scratch(A, Y.shape[1], wheel_out.shape[1:], power_out.shape[1:])
     for m in range(Y.shape[0]):
         if flags[m, 1] != 0:
             continue
-        _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], n_sub, dt, timer[m],
+        _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], HQ[m], HW[m], n_sub, dt, timer[m],
                      flags[m], wheel_out[m], branch_out[m], stroke_out[m], force_out[m], acc_out[m],
                      power_out[m], scratch)
 
 
 @njit(cache=True, parallel=True)
-def advance(A, Y, T, speed, rate, U, mu, n_sub, dt, timer, flags, wheel_out, branch_out, stroke_out,
+def advance(A, Y, T, speed, rate, U, mu, HQ, HW, n_sub, dt, timer, flags, wheel_out, branch_out, stroke_out,
             force_out, acc_out, power_out, n_block):
     """Advance N coaches by ``n_sub`` RK4 steps of ``dt`` [s], in place (batch axis first).
 
     Y (N, n_y); T, speed, rate (N,); U (N, n_act) actuator commands (held over the call); mu (N,)
-    friction coefficients [-];
+    friction coefficients [-]; HQ (N, n_q), HW (N, n_ws, 2, N_OUT) corrections held over the call
+    (`rhs.held_corrections`; zeros for the fast model);
     timer (N, n_ws, 2) Nadal timers; flags (N, 3) int64 [derailed, diverged, reason]. Outputs at
     the end state: wheel_out (N, n_ws, 2, N_OUT), branch_out (N, n_ws, 2, n_branch, 4),
     stroke_out, force_out (N, n_yd), acc_out (N, n_q) accelerations, power_out (N, n_ws, 2)
@@ -235,6 +241,47 @@ def advance(A, Y, T, speed, rate, U, mu, n_sub, dt, timer, flags, wheel_out, bra
         for m in range(c * n // n_block, (c + 1) * n // n_block):
             if flags[m, 1] != 0:
                 continue
-            _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], n_sub, dt,
+            _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], HQ[m], HW[m], n_sub, dt,
                          timer[m], flags[m], wheel_out[m], branch_out[m], stroke_out[m], force_out[m],
                          acc_out[m], power_out[m], scratch)
+
+
+@njit(cache=True)
+def rhs_batch(A, Y, V, Vdot, U, mu, HQ, HW, Ydot, wheel_out):
+    """The right-hand side of every member: Ydot (N, n_y) and the wheel outputs (N, n_ws, 2,
+    N_OUT) at the states Y (N, n_y), speeds V and rates Vdot (N,), commands U (N, n_act), friction
+    mu (N,) and held corrections HQ, HW (for an integrator written outside the compiled loop, e.g.
+    `multirate.stagewise`)."""
+    w = _work(A)
+    for m in range(Y.shape[0]):
+        rhs(A, Y[m], V[m], Vdot[m], U[m], mu[m], HQ[m], HW[m], Ydot[m], w)
+        wheel_out[m] = w[1]
+
+
+@njit(cache=True)
+def project_batch(A, Y):
+    """The friction bristles of every member projected back onto their bound (after a step)."""
+    n_fr0 = 2 * A.n_q + A.n_yd
+    for m in range(Y.shape[0]):
+        project(A, Y[m, n_fr0:])
+
+
+def integrate(model, state, control, n_sub: int, out, hq, hw) -> None:
+    """Advance ``state`` (N coaches) in place by ``n_sub`` steps of ``model.dt`` under ``control``
+    (N, n_act) and the held corrections hq (N, n_q), hw (N, n_ws, 2, N_OUT), with the monitors;
+    the outputs at the end state go into ``out`` (a `dynamics.StepOutput`). One compiled call,
+    parallel over the members for batches of PARALLEL_THRESHOLD or more."""
+    f = out.flags
+    f[:, 0] = state.derailed
+    f[:, 1] = state.diverged
+    f[:, 2] = state.reason
+    args = (model.arrays, state.y, state.t, state.speed, state.speed_rate, control, state.mu, hq, hw,
+            int(n_sub), model.dt, state.nadal_timer, f, out.wheel, out.branch, out.yaw_damper_stroke,
+            out.yaw_damper_force, out.acceleration, out.frictional_power)
+    if state.n >= PARALLEL_THRESHOLD:
+        advance(*args, numba.get_num_threads())
+    else:
+        advance_serial(*args)
+    state.derailed[:] = f[:, 0] != 0
+    state.diverged[:] = f[:, 1] != 0
+    state.reason[:] = f[:, 2]

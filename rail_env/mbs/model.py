@@ -27,12 +27,13 @@ from rail_env.mbs.forces.creep import CREEP_LAWS
 from rail_env.contact.table import F_ANGLE, F_GAP, F_RADIUS, F_VALID
 from rail_env.mbs.forces.wheel_rail import N_OUT, synthetic_table
 from rail_env.mbs.forces.wheel_rail_table import X_KV
+from rail_env.mbs.integrators import FLANGE_CLIMB, NADAL, NON_FINITE, OUT_OF_BOUNDS
 from rail_env.mbs.parameters import TrackParameters, VehicleParameters
 
 CONTACT_MODELS = ("fast", "detailed")
 #: divergence / derailment reason codes (State.reason)
-REASONS = {0: "", 1: "non-finite state", 2: "state out of bounds", 3: "Nadal Y/Q limit exceeded",
-           4: "flange climb beyond the flange height"}
+REASONS = {0: "", NON_FINITE: "non-finite state", OUT_OF_BOUNDS: "state out of bounds",
+           NADAL: "Nadal Y/Q limit exceeded", FLANGE_CLIMB: "flange climb beyond the flange height"}
 
 
 class Arrays(NamedTuple):
@@ -103,6 +104,9 @@ class Model:
     contact_geometry: object = None  #: the BranchTable (or None for the synthetic table)
     static_wheel_load: float = 0.0  #: [N]
     static_penetration: float = 0.0  #: vertical Hertz approach at the static load [m]
+    #: contact="detailed": integrator steps between detailed solves (`multirate`; 0: every RK stage)
+    detailed_every: int = 4
+    detailed_grid: float = 0.75e-3  #: contact="detailed": grid element of the patches [m] (paper §3)
 
     @property
     def n_q(self) -> int:
@@ -191,7 +195,8 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 vehicle: str = "coach", contact: str = "fast", creep: str = "hybrid",
                 action_mode: str = "none", geometry=None, dt: float = 5e-4, axle_load: float | None = None,
                 fastsim_grid: tuple | None = None, material: Material | None = None,
-                merge_distance: float = 0.012) -> Model:
+                merge_distance: float = 0.012, detailed_every: int = 4,
+                detailed_grid: float = 0.75e-3) -> Model:
     """Build the model.
 
     parameters, track: `VehicleParameters`, `TrackParameters` (defaults: the reference set);
@@ -207,9 +212,14 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     dt: integrator step [s] (see `integrators` for how it was chosen); merge_distance [m]:
     touching contact branches whose points lie closer on the wheel than this describe one patch
     (the two minima of the S1002/UIC60 gap curve near the centred position, 11 mm apart), so the
-    fast model keeps the deeper one only (see `forces.wheel_rail`).
+    fast model keeps the deeper one only (see `forces.wheel_rail`); detailed_every: contact="detailed"
+    solves the detailed element every this many integrator steps and holds the difference to the
+    fast element in between (`multirate`: 4 × 0.5 ms = 500 Hz; 0 solves it at every RK stage, the
+    reference); detailed_grid: its grid element [m] (paper §3: 0.75 mm).
     """
     merge_distance = v.non_negative("merge_distance", merge_distance)
+    detailed_every = v.integer("detailed_every", detailed_every, 0, 1000)
+    detailed_grid = v.in_range("detailed_grid", detailed_grid, 1e-4, 5e-3)
     p = VehicleParameters() if parameters is None else parameters
     t = TrackParameters() if track is None else track
     if not isinstance(p, VehicleParameters):
@@ -295,6 +305,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     pen = (wheel_load / table[i0, k0, X_KV]) ** (2.0 / 3.0)
     return Model(parameters=p, track=t, topology=topo, arrays=arrays, contact=contact, action_mode=action_mode,
                  dt=dt, material=material, contact_geometry=geo, static_wheel_load=wheel_load,
+                 detailed_every=detailed_every, detailed_grid=detailed_grid,
                  static_penetration=pen)
 
 

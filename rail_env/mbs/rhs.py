@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from rail_env.mbs.forces.actuators import actuator_forces
+from rail_env.mbs.forces.actuators import SEMI_ACTIVE, actuator_forces
 from rail_env.mbs.forces.bump_stop import bump_stop_energy, bump_stop_forces
 from rail_env.mbs.forces.friction_yaw import friction_yaw_forces
 from rail_env.mbs.forces.spring_damper import spring_damper_energy, spring_damper_forces
@@ -29,6 +29,21 @@ def _work(A):
 
 
 @njit(cache=True, inline="always")
+def held_corrections(hq, hw, Q, wheel):
+    """Add corrections held over an integration interval: generalised forces hq (n_q,) into Q and
+    per-wheel outputs hw (n_ws, 2, N_OUT) into the wheel–rail element's. The multirate coupling
+    of the detailed contact (`rail_env.mbs.multirate`) sets them to (detailed − fast) at its
+    last solve, so that between solves the fast law supplies the increments; zero for the fast
+    model (x + 0.0 is x: its trajectories keep their bits)."""
+    for i in range(Q.shape[0]):
+        Q[i] += hq[i]
+    for i in range(wheel.shape[0]):
+        for j in range(wheel.shape[1]):
+            for k in range(wheel.shape[2]):
+                wheel[i, j, k] += hw[i, j, k]
+
+
+@njit(cache=True, inline="always")
 def gyroscopic(A, v, Q):
     """Gyroscopic moments of the spinning wheelsets (Euler, axle frame 𝒜 with ω = (φ̇, χ̇, ψ̇)):
     Ixx φ̈ = M_x + I_yy χ̇ ψ̇,  Izz ψ̈ = M_z − I_yy χ̇ φ̇ (workless)."""
@@ -43,16 +58,16 @@ def gyroscopic(A, v, Q):
 # otherwise increment and decrement an atomic counter per array, contended between the threads
 # of a batch (`integrators`)
 @njit(cache=True, _nrt=False, error_model="numpy")
-def rhs(A, y, V, Vdot, u, mu, ydot, w):
+def rhs(A, y, V, Vdot, u, mu, hq, hw, ydot, w):
     """ẏ into ``ydot`` for the state ``y`` (n_y,), speed V [m/s] and its rate Vdot [m/s²],
-    actuator commands u (n_act,), wheel–rail friction coefficient mu [-]; w: scratch tuple
-    (`_work`) that also returns the element outputs (wheel–rail forces, yaw-damper strokes and
-    forces)."""
-    rhs_inline(A, y, V, Vdot, u, mu, ydot, w)
+    actuator commands u (n_act,), wheel–rail friction coefficient mu [-], held corrections hq
+    (n_q,) and hw (n_ws, 2, N_OUT) (`held_corrections`); w: scratch tuple (`_work`) that also
+    returns the element outputs (wheel–rail forces, yaw-damper strokes and forces)."""
+    rhs_inline(A, y, V, Vdot, u, mu, hq, hw, ydot, w)
 
 
 @njit(cache=True, inline="always")
-def rhs_inline(A, y, V, Vdot, u, mu, ydot, w):
+def rhs_inline(A, y, V, Vdot, u, mu, hq, hw, ydot, w):
     """`rhs`, inlined into the integrator's single call site (`integrators.rk4_step`): a call
     would pass the ~50 model arrays A, each as a struct of arguments, at every evaluation."""
     n = A.n_q
@@ -66,10 +81,11 @@ def rhs_inline(A, y, V, Vdot, u, mu, ydot, w):
     spring_damper_forces(A, q, v, Q)                      # primary, secondary, anti-roll, track
     bump_stop_forces(A, q, v, Q)                          # lateral bump stops
     friction_yaw_forces(A, q, v, z, ydot[2 * n + A.n_yd:], Q)           # carbody–bolster friction
-    yaw_damper_forces(A, q, v, xd, ydot[2 * n:2 * n + A.n_yd], u, A.act_mode == 2,
+    yaw_damper_forces(A, q, v, xd, ydot[2 * n:2 * n + A.n_yd], u, A.act_mode == SEMI_ACTIVE,
                       stroke, force, Q)                   # Maxwell yaw dampers
     actuator_forces(A, u, Q)                              # issue #5 actuators
     wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr)  # wheel–rail contact
+    held_corrections(hq, hw, Q, wheel)                    # detailed contact, multirate
     gyroscopic(A, v, Q)                                   # spinning wheelsets
     for i in range(n):                                    # M q̈ = Q, M diagonal
         ydot[i] = v[i]

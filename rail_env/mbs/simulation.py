@@ -49,6 +49,8 @@ class SimulationResult:
     dt: float  #: integrator step [s]
     wall_time: float  #: [s]
     info: dict = field(default_factory=dict)
+    #: (n_t,) bool: every contact solve up to the sample converged (always True for "fast")
+    converged: np.ndarray = None
 
     @property
     def speed_kmh(self) -> np.ndarray:
@@ -86,7 +88,7 @@ def dominant_frequency(t, y) -> float:
 
 
 def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: float = 5.0, model: str = "rigid",
-             contact: str = "fast", seed: int = 0, **options) -> SimulationResult:
+             contact: str = "fast", mu: float | None = None, seed: int = 0, **options) -> SimulationResult:
     """Run ``scenario`` and return a `SimulationResult`.
 
     scenario: "centred" (undisturbed running), "hunting" (initial lateral kick ``kick`` [m] of all
@@ -95,7 +97,9 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     given, "hunting" and "run_down" use `passive_hunting_parameters()` (the reference coach
     without yaw dampers, which hunts at 410 km/h) and "centred" the reference coach.
     model: "rigid" (rigid wheelsets on the simple track, paper "rigid"); "elastic" is a later issue.
-    contact: "fast" or "detailed". options: ``parameters`` (VehicleParameters), ``track``
+    contact: "fast" or "detailed" (integrated: a detailed solve every ``detailed_every`` steps,
+    default 4, `rail_env.mbs.multirate`); mu: wheel–rail friction coefficient [-] (default: the
+    parameters' friction_coefficient, 0.3), as the env's. options: ``parameters`` (VehicleParameters), ``track``
     (TrackParameters), ``dt`` [s], ``creep`` ("polach"/"fastsim"), ``output_interval`` [s]
     (default 1 ms), ``kick`` [m], ``rate_kmh_s``, ``geometry`` (BranchTable), ``model_obj`` (a
     prebuilt Model, overrides the others).
@@ -111,13 +115,14 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     speed = to_si(v.positive("speed_kmh", speed_kmh), "km/h")
     duration = v.in_range("duration", duration, 0.0, 1e5, low_open=True)
     known = {"parameters", "track", "dt", "creep", "output_interval", "kick", "rate_kmh_s", "geometry", "model_obj",
-             "fastsim_grid"}
+             "fastsim_grid", "detailed_every", "detailed_grid"}
     unknown = set(options) - known
     if unknown:
         raise ValueError(f"options: unknown {sorted(unknown)}; allowed are {sorted(known)}")
     m = options.get("model_obj")
     if m is None:
-        kw = {k: options[k] for k in ("parameters", "track", "dt", "creep", "geometry", "fastsim_grid") if k in options}
+        kw = {k: options[k] for k in ("parameters", "track", "dt", "creep", "geometry", "fastsim_grid",
+                                      "detailed_every", "detailed_grid") if k in options}
         if scenario != "centred" and "parameters" not in kw:
             kw["parameters"] = passive_hunting_parameters()
         m = build_model(contact=contact, **kw)
@@ -131,13 +136,16 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     else:
         yaw = rng.uniform(-2e-4, 2e-4, size=(1, m.n_wheelsets))
         state = static_state(m, 1, speed=speed, lateral=kick, yaw=yaw, speed_rate=rate)
+    if mu is not None:
+        state.mu = np.array([v.in_range("mu", mu, 0.0, 1.0, low_open=True)])
     n_t = int(math.ceil(duration / (n_sub * m.dt))) + 1
     a = m.arrays
     ws_y = [m.dof_index(f"wheelset{k}", "y") for k in range(m.n_wheelsets)]
     ws_psi = [m.dof_index(f"wheelset{k}", "yaw") for k in range(m.n_wheelsets)]
     bg_y = [m.dof_index(f"bogie{k}", "y") for k in range(2)]
     cb_y = m.dof_index("carbody", "y")
-    rec = {k: [] for k in ("t", "y", "vy", "psi", "F", "P", "N", "YQ", "pmax", "bog", "cb", "yd", "V")}
+    rec = {k: [] for k in ("t", "y", "vy", "psi", "F", "P", "N", "YQ", "pmax", "bog", "cb", "yd", "V", "ok")}
+    ok = True
     out = StepOutput.allocate(m, 1)
     t0 = time.perf_counter()
     for i in range(n_t):
@@ -156,6 +164,8 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
         rec["cb"].append(y[cb_y])
         rec["yd"].append(out.yaw_damper_stroke[0].copy())
         rec["V"].append(state.speed[0])
+        ok = ok and bool(np.all((out.info or {}).get("converged", True)))
+        rec["ok"].append(ok)
         if state.diverged[0]:
             break
     wall = time.perf_counter() - t0
@@ -167,6 +177,7 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
         yaw_damper_stroke=arr["yd"].reshape(len(arr["t"]), -1), speed=arr["V"],
         derailed=bool(state.derailed[0]), diverged=bool(state.diverged[0]), reason=state.reasons()[0],
         scenario=scenario, contact=contact, dt=m.dt, wall_time=wall,
-        info={"model": m, "kick": kick, "seed": seed, "n_sub": n_sub},
+        info={"model": m, "kick": kick, "seed": seed, "n_sub": n_sub, "mu": float(state.mu[0])},
+        converged=arr["ok"],
     )
 

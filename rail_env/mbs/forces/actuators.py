@@ -20,8 +20,10 @@ from numba import njit
 from rail_env.mbs.bodies import pack_rows, row_add, rotation_row
 from rail_env.mbs.forces.spring_damper import translational_rows
 
-#: action mode -> integer code used by the kernels
-MODES = {"none": 0, "yaw_damper": 1, "semi_active": 2, "suspension": 3}
+#: integer codes of the action modes in the kernels (Arrays.act_mode)
+NONE, YAW_DAMPER, SEMI_ACTIVE, SUSPENSION = 0, 1, 2, 3
+#: action mode -> its code
+MODES = {"none": NONE, "yaw_damper": YAW_DAMPER, "semi_active": SEMI_ACTIVE, "suspension": SUSPENSION}
 
 
 def build(mode, yaw_lines, wheelset_bogie, kin):
@@ -30,10 +32,10 @@ def build(mode, yaw_lines, wheelset_bogie, kin):
     actuator (stroke x(P0) − x(P1), or yaw ψ_wheelset − ψ_bogie)."""
     kind, dof, parent_dof, _, n_q = kin
     code = MODES[mode]
-    if code == 1:
+    if code == YAW_DAMPER:
         idx, val = translational_rows(yaw_lines, kin)
         idx, val = idx[0::3], val[0::3]
-    elif code == 3:
+    elif code == SUSPENSION:
         idx, val = pack_rows([rotation_row(kind, dof, parent_dof, n_q, w, b, 2) for w, b in wheelset_bogie])
     else:
         idx, val = pack_rows([])
@@ -43,9 +45,9 @@ def build(mode, yaw_lines, wheelset_bogie, kin):
 @njit(cache=True, inline="always")
 def actuator_forces(A, u, Q):
     """Add the actuator forces for the commands u (n_act,) into Q."""
-    if A.act_mode == 1:
+    if A.act_mode == YAW_DAMPER:
         for i in range(A.act_idx.shape[0]):
             row_add(A.act_idx, A.act_val, i, -u[i], Q)
-    elif A.act_mode == 3:
+    elif A.act_mode == SUSPENSION:
         for i in range(A.act_idx.shape[0]):
             row_add(A.act_idx, A.act_val, i, u[i], Q)

@@ -31,7 +31,9 @@ from numba import njit
 
 from rail_env.contact.fastsim import FASTMATH, fastsim_grid_kernel
 
-CREEP_LAWS = {"polach": 0, "fastsim": 1, "hybrid": 2}
+#: codes of the creep laws in the kernels (Arrays.wr_creep)
+POLACH, FASTSIM, HYBRID = 0, 1, 2
+CREEP_LAWS = {"polach": POLACH, "fastsim": FASTSIM, "hybrid": HYBRID}
 #: contact angles [rad] between which the hybrid law blends Polach (below) into FASTSIM (above)
 HYBRID_ANGLES = (0.15, 0.25)
 _SIN_LO = math.sin(HYBRID_ANGLES[0])
@@ -92,9 +94,9 @@ def creep_forces(law, a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, V, grid,
     sum over-estimates it: 1.4 × the detailed solver's on the flange against 0.94 ×). grid:
     FASTSIM's grid constants (`rail_env.contact.fastsim.grid_constants`)."""
     w = 0.0  # weight of FASTSIM
-    if law == 1:
+    if law == FASTSIM:
         w = 1.0
-    elif law == 2:
+    elif law == HYBRID:
         sg = abs(sin_gamma)
         if sg >= _SIN_HI:
             w = 1.0
@@ -103,7 +105,7 @@ def creep_forces(law, a, b, xi, eta, phi, N, mu, G, C11, C22, C23, C33, V, grid,
     fx1, fy1, mz1, p1 = 0.0, 0.0, 0.0, 0.0
     if w > 0.0:
         fx1, fy1, mz1, p1 = fastsim_grid_kernel(a, b, xi, eta, phi, N, mu, G, C11, C22, C23, grid, V)
-        if law == 2:
+        if law == HYBRID:
             p1 = max(-V * (fx1 * xi + fy1 * eta + mz1 * phi), 0.0)
         if w >= 1.0:
             return fx1, fy1, mz1, p1

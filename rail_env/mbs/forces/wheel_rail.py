@@ -307,6 +307,20 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
 
 
 @njit(cache=True)
+def generalised_forces(A, Y, speed, mu, Q, W):
+    """The fast element alone for a batch: its generalised forces Q (N, n_q) and per-wheel
+    outputs W (N, n_ws, 2, N_OUT) at the states Y (N, n_y), speeds (N,) [m/s] and friction
+    coefficients mu (N,) [-] (what the multirate coupling subtracts from the detailed element's)."""
+    n_q = A.n_q
+    nb = A.wr_table.shape[1]
+    branch = np.zeros((A.wr_ws.shape[0], 2, nb, 4))
+    scr = np.zeros((nb, 4))
+    for m in range(Y.shape[0]):
+        Q[m, :] = 0.0
+        wheel_rail_forces(A, Y[m, :n_q], Y[m, n_q:2 * n_q], speed[m], mu[m], Q[m], W[m], branch, scr)
+
+
+@njit(cache=True)
 def wheel_rail_energy(A, q):
     """Normal-contact potential K_v δ_v^(5/2) (δ_v/δ₁)^e / (5/2 + e) (Hertz: e = 0) summed over
     the touching patches [J]."""

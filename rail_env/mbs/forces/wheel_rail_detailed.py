@@ -4,14 +4,11 @@ grid (eq. 33/37) at the pose's approach and the tangential problem (eq. 40–42,
 for every wheel of every coach, in one compiled call of the batched element
 (`rail_env.contact.element.DetailedElement`, warm-started from the previous call).
 
-It is still evaluated once per `step` on the trajectory the fast element integrates:
-
-    step(model_detailed, state, ...)  →  integrate with the fast element, then replace the
-    outputs (contact forces, frictional power, peak pressure) by the detailed solution at the
-    end state (``out.info["detailed"] = True``, ``out.info["converged"]`` (N,) the solvers').
-
-That is the comparison of both contact models at identical kinematics and gives the Fig. 16
-pressures; the coupling of the detailed forces into the equations of motion is the next step.
+As a force element: `pose_velocity` reads the wheelsets' kinematics relative to their track
+bodies, the element solves, and `generalised_forces` turns its forces and moments into
+generalised forces on the wheelset and track-body coordinates (and the per-wheel outputs of the
+fast element's layout). The coupling into the equations of motion, at a rate below the
+integrator's, is `rail_env.mbs.multirate`.
 """
 
 from __future__ import annotations
@@ -20,10 +17,17 @@ import math
 
 import numpy as np
 
-from rail_env.mbs.forces.wheel_rail import O_FX, O_FZ, O_N, O_P, O_PMAX, O_TX, O_TZ, O_YQ
+from numba import njit
 
-#: grid element size of the detailed solution [m] (paper §3: Δa = 0.75 mm)
+from rail_env.contact._geometry_kernels import C_R0
+from rail_env.mbs.forces.wheel_rail import (N_OUT, O_FX, O_FY, O_FZ, O_N, O_NCONTACT, O_P, O_PMAX, O_TX,
+                                            O_TZ, O_YC, O_YQ)
+
+#: grid element size of the detailed solution [m] (paper §3: Δa = 0.75 mm); `Model.detailed_grid`
 GRID = 0.75e-3
+#: the per-wheel outputs the detailed element gives (the others, u and the creepages of the
+#: heaviest patch, stay the fast element's)
+DETAILED_OUTPUTS = (O_FX, O_FY, O_FZ, O_P, O_N, O_YQ, O_PMAX, O_TX, O_TX + 1, O_TZ, O_YC, O_NCONTACT)
 
 
 def element(model, n: int, grid: float = GRID, cache: dict | None = None):
@@ -64,47 +68,76 @@ def pose_velocity(model, Y, speed):
     return pose, vel
 
 
-def evaluate_detailed(model, y, speed, grid=GRID, mu=None):
+def evaluate_detailed(model, y, speed, grid=None, mu=None):
     """Detailed forces and creep forces (n_ws, 2, 3) [N], frictional power (n_ws, 2) [W], peak
     pressure (n_ws, 2) [Pa] and the per-wheel patch fields ({(wheelset, side): [dict, …]},
     `DetailedElement.fields`) for one coach's state vector y (n_y,) at the running speed [m/s]
     and friction coefficient mu [-] (default: the model's)."""
     mu = model.parameters.friction_coefficient if mu is None else float(mu)
-    el = element(model, 1, grid)
+    el = element(model, 1, model.detailed_grid if grid is None else grid)
     pose, vel = pose_velocity(model, np.asarray(y)[None, :], np.array([float(speed)]))
     o = el.evaluate(pose, vel, mu)
     fields = {(i, s): el.fields(0, i, s) for i in range(pose.shape[1]) for s in range(2)}
     return o.force[0], o.creep_force[0], o.power[0], o.max_pressure[0], fields
 
 
-def step_detailed(model, state, control, n_sub, out):
-    """`dynamics.step` for contact="detailed" (module docstring)."""
-    import dataclasses
+@njit(cache=True)
+def _assemble(A, Y, r0, pose, force, moment, ref, creep, power, pmax, normal, patches, Q, W):
+    n_q = A.n_q
+    for m in range(Y.shape[0]):
+        Q[m, :] = 0.0
+        for i in range(A.ws_dof.shape[0]):
+            d = A.ws_dof[i]
+            bt = A.wr_track[i]
+            yt = Y[m, A.dof[bt]] if bt >= 0 else 0.0
+            for s in range(2):
+                sig = 1.0 if s == 0 else -1.0
+                F = force[m, i, s]
+                R = ref[m, i, s]
+                # lever from the wheelset centre (0, y, r0 + z) relative to the track body
+                lx = R[0]
+                ly = R[1] - pose[m, i, 0]
+                lz = R[2] - (r0 + pose[m, i, 1])
+                Q[m, d] += F[0]
+                Q[m, d + 1] += F[1]
+                Q[m, d + 2] += F[2]
+                Q[m, d + 3] += moment[m, i, s, 0] + ly * F[2] - lz * F[1]
+                Q[m, d + 4] += moment[m, i, s, 1] + lz * F[0] - lx * F[2]
+                Q[m, d + 5] += moment[m, i, s, 2] + lx * F[1] - ly * F[0]
+                if bt >= 0:  # reaction on the track body, about its roll axis at the rail tops
+                    dt_ = A.dof[bt]
+                    Q[m, dt_] -= F[1]
+                    Q[m, dt_ + 1] -= F[2]
+                    Q[m, dt_ + 2] -= R[1] * F[2] - R[2] * F[1]
+                w = W[m, i, s]
+                w[O_FX] = F[0]
+                w[O_FY] = F[1]
+                w[O_FZ] = F[2]
+                w[O_P] = power[m, i, s]
+                w[O_N] = normal[m, i, s]
+                w[O_YQ] = -sig * F[1] / F[2] if F[2] > 1.0 else 0.0
+                w[O_PMAX] = pmax[m, i, s]
+                w[O_TX] = creep[m, i, s, 0]
+                w[O_TX + 1] = creep[m, i, s, 1]
+                w[O_TZ] = creep[m, i, s, 2]
+                w[O_YC] = yt + R[1] if patches[m, i, s] > 0 else 0.0
+                w[O_NCONTACT] = patches[m, i, s]
 
-    from rail_env.mbs.dynamics import step
 
-    fast = dataclasses.replace(model, contact="fast")
-    out = step(fast, state, control, n_sub, out)
-    live = ~np.asarray(state.diverged, bool)
-    el = element(model, state.n, cache=state.extra)
-    pose, vel = pose_velocity(model, state.y, state.speed)
-    pose[~live] = 0.0  # a frozen member is evaluated at the nominal pose, and its outputs kept
-    vel[~live, :, 0] = np.maximum(vel[~live, :, 0], 1.0)
-    mu = state.mu if state.mu is not None else model.parameters.friction_coefficient
-    o = el.evaluate(pose, vel, mu)
-    w = out.wheel
-    w[live, ..., O_FX:O_FZ + 1] = o.force[live]
-    w[live, ..., O_TX:O_TZ + 1] = o.creep_force[live]
-    w[live, ..., O_P] = o.power[live]
-    w[live, ..., O_PMAX] = o.max_pressure[live]
-    w[live, ..., O_N] = np.linalg.norm(o.force[live], axis=-1)
-    sig = np.array([1.0, -1.0])
-    F = o.force[live]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w[live, ..., O_YQ] = np.where(F[..., 2] > 1.0, -sig * F[..., 1] / F[..., 2], 0.0)
-    out.frictional_power[live] = o.power[live]
-    out.info = {"detailed": True, "converged": o.converged.all(axis=(1, 2)) | ~live, "element": el}
-    return out
+def generalised_forces(model, Y, pose, o):
+    """The detailed element's result ``o`` (`ElementOutput`, solved at ``pose`` (N, n_ws, 4) of
+    the states Y (N, n_y)) as generalised forces Q (N, n_q) — the force of the rail on each wheel
+    at its contact reference point plus the moment about it, moved to the wheelset's centre, and
+    their reaction on the track body — and per-wheel outputs W (N, n_ws, 2, N_OUT) in the fast
+    element's layout (the fields of `DETAILED_OUTPUTS`; the others zero)."""
+    a = model.arrays
+    n = Y.shape[0]
+    Q = np.zeros((n, a.n_q))
+    W = np.zeros((n, len(a.ws_dof), 2, N_OUT))
+    r0 = float(model.contact_geometry.track.tables[2][C_R0])  # the element's wheelset centre height
+    _assemble(a, np.ascontiguousarray(Y), r0, pose, o.force, o.moment, o.reference, o.creep_force,
+              o.power, o.max_pressure, o.normal_force, o.patches.astype(float), Q, W)
+    return Q, W
 
 
 def compare(model, states, speeds, wheel_outputs):
