@@ -4,11 +4,25 @@ contact, single env ≥ 100 simulated s per wall s per core).
 Cases: one coach, fast contact (the default hybrid creep law — Polach on the tread, FASTSIM on
 the flange —, Polach alone, and FASTSIM 10×10) at rail_env.mbs's default step 0.5 ms and at the
 environment's 1 ms; N = 64 coaches batched (parallel over the batch, both steps); one coach with
-contact="detailed" (the detailed solver evaluated every 10 ms on the fast trajectory). All in
-the passive hunting limit cycle at 410 km/h (flange contact), the hardest case.
+contact="detailed" integrated (`rail_env.mbs.multirate`: a detailed solve every 1, 4 or 8 steps) at
+410 km/h and 200 km/h. All in the passive hunting limit cycle at 410 km/h (flange contact), the
+hardest case, unless said otherwise.
+
+The multirate error: 10 ms (one env step) from states of the limit cycle, the multirate scheme
+against the detailed element solved at every RK stage (``detailed_every = 0``): the largest
+difference of the wheelset lateral displacements, of the vertical wheel forces and of the total
+frictional power at the end.
+
+Time per stage of the fast step, from separately compiled calls of the same kernels (`stages`).
 """
 
 from __future__ import annotations
+
+import dataclasses
+import os
+import time
+
+import numpy as np
 
 from harness import Row, timed_row
 
@@ -19,23 +33,83 @@ from rail_env.mbs.parameters import passive_hunting_parameters
 SPEED = 410 / 3.6
 
 
-def _case(n, dt, creep="hybrid", contact="fast", sim=1.0, repeat=5):
-    m = build_model(passive_hunting_parameters(), dt=dt, creep=creep, contact=contact)
-    s = static_state(m, n, speed=SPEED, lateral=5e-3)
-    step(m, s, n_sub=int(round(0.5 / dt)) if contact == "fast" else 10)  # into the limit cycle
-    n_sub = int(round(sim / dt))
+def _load() -> str:
+    return f"load avg {os.getloadavg()[0]:.1f}"
+
+
+def _case(n, dt, creep="hybrid", contact="fast", sim=1.0, repeat=5, every=4, speed=SPEED):
+    m = build_model(passive_hunting_parameters(), dt=dt, creep=creep, contact="fast")
+    s = static_state(m, n, speed=speed, lateral=5e-3)
+    step(m, s, n_sub=int(round(0.5 / dt)))  # into the limit cycle (fast)
     if contact == "detailed":
-        n_sub = int(round(0.01 / dt))
-        sim = 0.01
+        m = dataclasses.replace(m, contact="detailed", detailed_every=every)
+        step(m, s, n_sub=20)  # the first solves (compilation, warm starts)
+    n_sub = int(round(sim / dt))
 
     def run():
         step(m, s, n_sub=n_sub)
 
-    row = timed_row(f"{n} coach(es), {contact}/{creep}, dt = {dt * 1e3:.2f} ms, {sim:g} s simulated", run,
-                    repeat=repeat, warmup=1, budget="≥ 100 sim-s/wall-s per core (1 coach, fast)")
+    what = f"{contact}/{creep}" + (f", solved every {every} steps" if contact == "detailed" else "")
+    at = "" if speed == SPEED else f" at {speed * 3.6:.0f} km/h"
+    budget = "≥ 0.5× real time (2 threads)" if contact == "detailed" else "≥ 100 sim-s/wall-s per core (1 coach, fast)"
+    row = timed_row(f"{n} coach(es), {what}, dt = {dt * 1e3:.2f} ms, {sim:g} s simulated{at}", run,
+                    repeat=repeat, warmup=1, budget=budget)
     row.ratio = n * sim / row.median_s
-    row.note = f"{row.ratio:.1f} coach-seconds per wall second; {row.median_s / (n * sim / dt * 4) * 1e6:.2f} µs per RHS"
+    row.note = f"{row.ratio:.2f} coach-seconds per wall second; {row.median_s / (n * sim / dt * 4) * 1e6:.2f} µs per RHS; {_load()}"
     return row
+
+
+def multirate_errors(states=(0.0, 0.05, 0.1, 0.15), rates=(1, 2, 4, 8)):
+    """{rate: (lateral [m], vertical force [N], power [-]) largest errors over the start states
+    (offsets [s] along the limit cycle after 1 s)} against the stage-wise reference."""
+    m = build_model(passive_hunting_parameters(), dt=5e-4)
+    s = static_state(m, 1, speed=SPEED, lateral=4e-3)
+    step(m, s, n_sub=2000)
+    lat = [m.dof_index(f"wheelset{k}", "y") for k in range(4)]
+    err = {r: np.zeros(3) for r in rates}
+    t_prev = 0.0
+    for t in states:
+        step(m, s, n_sub=int(round((t - t_prev) / m.dt)))
+        t_prev = t
+        res = {}
+        for r in (0,) + tuple(rates):
+            md = dataclasses.replace(m, contact="detailed", detailed_every=r)
+            st = s.copy()
+            st.extra = {}
+            o = step(md, st, n_sub=20)
+            res[r] = (st.y[0, lat].copy(), o.contact_force[0, :, :, 2].copy(), o.frictional_power[0].sum())
+        y0, f0, p0 = res[0]
+        for r in rates:
+            y, f, p = res[r]
+            err[r] = np.maximum(err[r], [np.abs(y - y0).max(), np.abs(f - f0).max(), abs(p / p0 - 1.0)])
+    return err
+
+
+def _multirate_rows() -> list[Row]:
+    t0 = time.perf_counter()
+    err = multirate_errors()
+    wall = time.perf_counter() - t0
+    rows = []
+    for r, (dy, dfz, dp) in err.items():
+        rows.append(Row(f"multirate error, detailed solved every {r} step(s) ({r * 0.5:g} ms), 10 ms from 4 limit-cycle "
+                        "states", wall / len(err), wall / len(err), wall / len(err), budget="against every RK stage",
+                        note=f"lateral {dy * 1e6:.1f} µm, vertical wheel force {dfz * 1e-3:.2f} kN, "
+                             f"frictional power {dp * 100:.2f} %; time: the whole comparison / {len(err)}"))
+    return rows
+
+
+def _stage_rows() -> list[Row]:
+    """Time per stage of the fast coach's step (`stage_timing`), each as a share of the RHS."""
+    import stage_timing
+
+    m = build_model(passive_hunting_parameters(), dt=5e-4)
+    s = static_state(m, 1, speed=SPEED, lateral=5e-3)
+    step(m, s, n_sub=2000)
+    t = stage_timing.measure(m, s)
+    total = t["right-hand side (all of them)"]
+    load = _load()
+    return [Row(f"stage: {name}" + (" (one evaluation)" if name != "RK4 step with monitors" else ""), sec, sec, sec,
+                ratio=sec / total, note=f"ratio = share of one right-hand side; {load}") for name, sec in t.items()]
 
 
 def run() -> list[Row]:
@@ -46,7 +120,11 @@ def run() -> list[Row]:
         _case(1, 5e-4, creep="fastsim"),
         _case(64, 5e-4, sim=0.2, repeat=3),
         _case(64, 1e-3, sim=0.2, repeat=3),
-        _case(1, 5e-4, contact="detailed", repeat=3),
+        _case(1, 5e-4, contact="detailed", sim=0.1, repeat=3, every=4),
+        _case(1, 5e-4, contact="detailed", sim=0.1, repeat=3, every=8),
+        _case(1, 5e-4, contact="detailed", sim=0.1, repeat=3, every=4, speed=200 / 3.6),
+        *_multirate_rows(),
+        *_stage_rows(),
     ]
 
 

@@ -1,0 +1,97 @@
+"""Time per stage of the fast coach's step (issue #15): each force element of `rhs.rhs_inline`,
+the whole right-hand side, an RK4 step and the monitors, each in its own compiled loop of
+``reps`` evaluations at one state of the 410 km/h limit cycle (the loops write into Q, so the
+work is not optimised away; the kernels are the package's own, inlined here as in the step).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numba import njit
+
+from rail_env.mbs.forces.actuators import SEMI_ACTIVE, actuator_forces
+from rail_env.mbs.forces.bump_stop import bump_stop_forces
+from rail_env.mbs.forces.friction_yaw import friction_yaw_forces, project
+from rail_env.mbs.forces.spring_damper import spring_damper_forces
+from rail_env.mbs.forces.wheel_rail import wheel_rail_forces
+from rail_env.mbs.forces.yaw_damper import yaw_damper_forces
+from rail_env.mbs.integrators import _advance_one, _scratch
+from rail_env.mbs.rhs import _work, gyroscopic, held_corrections, rhs
+
+STAGES = ("springs and dampers", "bump stops", "dry-friction yaw joint", "yaw dampers", "actuators",
+          "wheel–rail fast", "held corrections", "gyroscopic", "right-hand side (all of them)",
+          "RK4 step with monitors")
+
+
+@njit(cache=True)
+def _loop(which, reps, A, y, V, u, mu, hq, hw):
+    n = A.n_q
+    q = y[:n]
+    v = y[n:2 * n]
+    xd = y[2 * n:2 * n + A.n_yd]
+    z = y[2 * n + A.n_yd:]
+    ydot = np.zeros(y.shape[0])
+    w = _work(A)
+    Q, wheel, branch, stroke, force, scr = w
+    acc = 0.0
+    for _ in range(reps):
+        if which == 0:
+            spring_damper_forces(A, q, v, Q)
+        elif which == 1:
+            bump_stop_forces(A, q, v, Q)
+        elif which == 2:
+            friction_yaw_forces(A, q, v, z, ydot[2 * n + A.n_yd:], Q)
+        elif which == 3:
+            yaw_damper_forces(A, q, v, xd, ydot[2 * n:2 * n + A.n_yd], u, A.act_mode == SEMI_ACTIVE, stroke,
+                              force, Q)
+        elif which == 4:
+            actuator_forces(A, u, Q)
+        elif which == 5:
+            wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr)
+        elif which == 6:
+            held_corrections(hq, hw, Q, wheel)
+        elif which == 7:
+            gyroscopic(A, v, Q)
+        else:
+            rhs(A, y, V, 0.0, u, mu, hq, hw, ydot, w)
+        acc += Q[0] + ydot[0]
+    return acc
+
+
+def measure(model, state, reps: int = 20_000, repeat: int = 5) -> dict:
+    """{stage: median time per evaluation [s]} at ``state`` (one coach) of ``model`` (fast)."""
+    a = model.arrays
+    y = state.y[0].copy()
+    u = np.zeros(a.n_act)
+    hq = np.zeros(a.n_q)
+    hw = np.zeros((model.n_wheelsets, 2, 16))
+    V = float(state.speed[0])
+    mu = float(state.mu[0]) if state.mu is not None else model.parameters.friction_coefficient
+    out = {}
+    for k, name in enumerate(STAGES[:-1]):
+        _loop(k, 10, a, y, V, u, mu, hq, hw)
+        ts = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            _loop(k, reps, a, y, V, u, mu, hq, hw)
+            ts.append((time.perf_counter() - t0) / reps)
+        out[name] = float(np.median(ts))
+    # an RK4 step with the monitors: n steps of _advance_one from a copy of the state
+    n = 2000
+    sc = _scratch(a, y.shape[0], (model.n_wheelsets, 2, 16), (model.n_wheelsets, 2))
+    ts = []
+    for _ in range(repeat):
+        yy = y.copy()
+        args = (np.zeros(1), np.array([V]), np.zeros(1), u, mu, hq, hw, n, model.dt,
+                np.zeros((model.n_wheelsets, 2)), np.zeros(3, np.int64), np.zeros((model.n_wheelsets, 2, 16)),
+                np.zeros((model.n_wheelsets, 2, a.wr_table.shape[1], 4)), np.zeros(a.n_yd), np.zeros(a.n_yd),
+                np.zeros(a.n_q), np.zeros((model.n_wheelsets, 2)), sc)
+        _advance_one(a, yy, *args)
+        yy = y.copy()
+        t0 = time.perf_counter()
+        _advance_one(a, yy, *args)
+        ts.append((time.perf_counter() - t0) / n)
+    out[STAGES[-1]] = float(np.median(ts))
+    return out
