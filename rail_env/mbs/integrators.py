@@ -247,6 +247,32 @@ def advance(A, Y, T, speed, rate, U, mu, HQ, HW, n_sub, dt, timer, flags, wheel_
 
 
 @njit(cache=True)
+def advance_recorded(A, y, t, speed, rate, u, mu, hq, hw, n_out, n_sub, dt, timer, flags, rec_t, rec_v, rec_y,
+                     rec_wheel, rec_power, rec_stroke):
+    """One coach over ``n_out`` output samples of ``n_sub`` steps each, recording inside the
+    compiled loop (what `simulate` calls): sample 0 is the initial state, sample i the state after
+    i·n_sub steps. y (n_y,), t, speed, rate (1,), u (n_act,), hq (n_q,), hw (n_ws, 2, N_OUT),
+    timer (n_ws, 2), flags (3,) as in `advance`; records rec_t, rec_v (n_out,) [s, m/s], rec_y
+    (n_out, n_y), rec_wheel (n_out, n_ws, 2, N_OUT), rec_power (n_out, n_ws, 2) [W] (mean over
+    the interval before the sample), rec_stroke (n_out, n_yd) [m]. Stops after the sample at
+    which the coach diverged; returns the number of samples recorded."""
+    n_ws = rec_wheel.shape[1]
+    scratch = _scratch(A, y.shape[0], rec_wheel.shape[1:], rec_power.shape[1:])
+    branch = np.zeros((n_ws, 2, A.wr_table.shape[1], 4))
+    force = np.zeros(A.n_yd)
+    acc = np.zeros(A.n_q)
+    for i in range(n_out):
+        _advance_one(A, y, t, speed, rate, u, mu, hq, hw, 0 if i == 0 else n_sub, dt, timer, flags, rec_wheel[i],
+                     branch, rec_stroke[i], force, acc, rec_power[i], scratch)
+        rec_t[i] = t[0]
+        rec_v[i] = speed[0]
+        rec_y[i] = y
+        if flags[1] != 0:
+            return i + 1
+    return n_out
+
+
+@njit(cache=True)
 def rhs_batch(A, Y, V, Vdot, U, mu, HQ, HW, Ydot, wheel_out):
     """The right-hand side of every member: Ydot (N, n_y) and the wheel outputs (N, n_ws, 2,
     N_OUT) at the states Y (N, n_y), speeds V and rates Vdot (N,), commands U (N, n_act), friction

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rail_env import _validation as v
+from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_YQ
 from rail_env.mbs.parameters import passive_hunting_parameters
 from rail_env.units import to_si
 
@@ -144,40 +145,65 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     ws_psi = [m.dof_index(f"wheelset{k}", "yaw") for k in range(m.n_wheelsets)]
     bg_y = [m.dof_index(f"bogie{k}", "y") for k in range(2)]
     cb_y = m.dof_index("carbody", "y")
-    rec = {k: [] for k in ("t", "y", "vy", "psi", "F", "P", "N", "YQ", "pmax", "bog", "cb", "yd", "V", "ok")}
-    ok = True
-    out = StepOutput.allocate(m, 1)
     t0 = time.perf_counter()
-    for i in range(n_t):
-        step(m, state, n_sub=0 if i == 0 else n_sub, out=out)  # n_sub = 0: outputs of the initial state
-        y = state.y[0]
-        rec["t"].append(state.t[0])
-        rec["y"].append(y[ws_y])
-        rec["vy"].append(y[[a.n_q + j for j in ws_y]])
-        rec["psi"].append(y[ws_psi])
-        rec["F"].append(out.contact_force[0].copy())
-        rec["P"].append(out.frictional_power[0].copy())
-        rec["N"].append(out.normal_force[0].copy())
-        rec["YQ"].append(out.y_over_q[0].copy())
-        rec["pmax"].append(out.max_pressure[0].copy())
-        rec["bog"].append(y[bg_y])
-        rec["cb"].append(y[cb_y])
-        rec["yd"].append(out.yaw_damper_stroke[0].copy())
-        rec["V"].append(state.speed[0])
-        ok = ok and bool(np.all((out.info or {}).get("converged", True)))
-        rec["ok"].append(ok)
-        if state.diverged[0]:
-            break
+    if m.contact == "fast":
+        rec = _record_compiled(m, state, n_t, n_sub)
+    else:
+        rec = _record_stepwise(m, state, n_t, n_sub)
     wall = time.perf_counter() - t0
-    arr = {k: np.array(val) for k, val in rec.items()}
+    Y, W = rec["y"], rec["wheel"]
+    vel = [a.n_q + j for j in ws_y]
     return SimulationResult(
-        t=arr["t"], wheelset_lateral=arr["y"], wheelset_lateral_velocity=arr["vy"], wheelset_yaw=arr["psi"],
-        contact_force=arr["F"], frictional_power=arr["P"], normal_force=arr["N"], y_over_q=arr["YQ"],
-        max_pressure=arr["pmax"], bogie_lateral=arr["bog"], carbody_lateral=arr["cb"],
-        yaw_damper_stroke=arr["yd"].reshape(len(arr["t"]), -1), speed=arr["V"],
+        t=rec["t"], wheelset_lateral=Y[:, ws_y], wheelset_lateral_velocity=Y[:, vel], wheelset_yaw=Y[:, ws_psi],
+        contact_force=W[..., O_FX:O_FZ + 1].copy(), frictional_power=rec["power"], normal_force=W[..., O_N].copy(),
+        y_over_q=W[..., O_YQ].copy(), max_pressure=W[..., O_PMAX].copy(), bogie_lateral=Y[:, bg_y],
+        carbody_lateral=Y[:, cb_y].copy(), yaw_damper_stroke=rec["stroke"], speed=rec["V"],
         derailed=bool(state.derailed[0]), diverged=bool(state.diverged[0]), reason=state.reasons()[0],
         scenario=scenario, contact=contact, dt=m.dt, wall_time=wall,
         info={"model": m, "kick": kick, "seed": seed, "n_sub": n_sub, "mu": float(state.mu[0])},
-        converged=arr["ok"],
+        converged=rec["ok"],
     )
+
+
+def _record_compiled(m, state, n_t: int, n_sub: int) -> dict:
+    """The fast model: every output sample recorded inside one compiled loop
+    (`integrators.advance_recorded`), no Python per sample."""
+    from rail_env.mbs.integrators import advance_recorded
+
+    a = m.arrays
+    if state.mu is None:
+        state.mu = np.full(1, m.parameters.friction_coefficient)
+    n_ws = m.n_wheelsets
+    rec = {"t": np.zeros(n_t), "V": np.zeros(n_t), "y": np.zeros((n_t, m.n_y)), "wheel": np.zeros((n_t, n_ws, 2, N_OUT)),
+           "power": np.zeros((n_t, n_ws, 2)), "stroke": np.zeros((n_t, a.n_yd))}
+    flags = np.array([int(state.derailed[0]), int(state.diverged[0]), int(state.reason[0])], np.int64)
+    n = advance_recorded(a, state.y[0], state.t, state.speed, state.speed_rate, np.zeros(a.n_act), float(state.mu[0]),
+                         np.zeros(a.n_q), np.zeros((n_ws, 2, N_OUT)), n_t, n_sub, m.dt, state.nadal_timer[0], flags,
+                         rec["t"], rec["V"], rec["y"], rec["wheel"], rec["power"], rec["stroke"])
+    state.derailed[0], state.diverged[0], state.reason[0] = flags[0] != 0, flags[1] != 0, flags[2]
+    rec = {k: val[:n] for k, val in rec.items()}
+    rec["ok"] = np.ones(n, bool)
+    return rec
+
+
+def _record_stepwise(m, state, n_t: int, n_sub: int) -> dict:
+    """contact="detailed": one `dynamics.step` per output sample (the detailed solves are the
+    cost; the Python per sample is not)."""
+    from rail_env.mbs.dynamics import StepOutput, step
+
+    out = StepOutput.allocate(m, 1)
+    keys = ("t", "V", "y", "wheel", "power", "stroke", "ok")
+    rec = {k: [] for k in keys}
+    ok = True
+    for i in range(n_t):
+        step(m, state, n_sub=0 if i == 0 else n_sub, out=out)  # n_sub = 0: outputs of the initial state
+        ok = ok and bool(np.all((out.info or {}).get("converged", True)))
+        for k, val in zip(keys, (state.t[0], state.speed[0], state.y[0].copy(), out.wheel[0].copy(),
+                                 out.frictional_power[0].copy(), out.yaw_damper_stroke[0].copy(), ok)):
+            rec[k].append(val)
+        if state.diverged[0]:
+            break
+    rec = {k: np.array(val) for k, val in rec.items()}
+    rec["stroke"] = rec["stroke"].reshape(len(rec["t"]), -1)
+    return rec
 
