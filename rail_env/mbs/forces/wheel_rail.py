@@ -170,6 +170,95 @@ def vertical_load(tab, u0, du, u, phl, psl, zrel, merge):
 
 
 @njit(cache=True, inline="always")
+def wheelset_on_track(A, q, v, i):
+    """Stage "pose": coordinates of wheelset i and of the track body under it (zero without
+    one): (d, dt_, has_track, (y, z, φ, ψ) of the wheelset, (χ̇, ψ̇), (y_t, z_t, φ_t), (ẏ_t, ż_t,
+    φ̇_t)) — d, dt_ their first coordinates."""
+    bt = A.wr_track[i]
+    d = A.ws_dof[i]
+    yt, zt, phit = 0.0, 0.0, 0.0
+    ytd, ztd, phitd = 0.0, 0.0, 0.0
+    dt_ = 0
+    if bt >= 0:
+        dt_ = A.dof[bt]
+        yt, zt, phit = q[dt_], q[dt_ + 1], q[dt_ + 2]
+        ytd, ztd, phitd = v[dt_], v[dt_ + 1], v[dt_ + 2]
+    return (d, dt_, bt >= 0, (q[d + 1], q[d + 2], q[d + 3], q[d + 5]), (v[d + 4], v[d + 5]), (yt, zt, phit),
+            (ytd, ztd, phitd))
+
+
+@njit(cache=True, inline="always")
+def side_pose(sig, r0, ws, tr):
+    """Stage "pose", one side (σ = ±1): the side-local (u, φ_l, ψ_l, z − z_t) of the table."""
+    yw, zw, phiw, psiw = ws
+    yt, zt, phit = tr
+    return sig * (yw - yt + r0 * phit), sig * (phiw - phit), sig * psiw, zw - zt
+
+
+@njit(cache=True, inline="always")
+def normal_contact(tab, i1, w1, k, dv):
+    """Stage "normal": (N_v, N, a, b, p0) of branch k at the vertical overlap dv [m] (module
+    docstring: the calibrated Hertz law on the table's constants)."""
+    ca = _f(tab, i1, w1, k, X_COS)
+    sdv = math.sqrt(dv)
+    tl, tl3, el = _law(tab, i1, w1, k, dv)
+    Nv = _f(tab, i1, w1, k, X_KV) * dv * sdv * tl
+    N = Nv / ca
+    n13 = _f(tab, i1, w1, k, X_N13) * sdv * tl3
+    return (Nv, N, _f(tab, i1, w1, k, X_A1) * n13, _f(tab, i1, w1, k, X_B1) * n13,
+            _f(tab, i1, w1, k, X_P1) * n13)
+
+
+@njit(cache=True, inline="always")
+def creepages(tab, i1, w1, k, sig, V, v, d, L, r, u, ca, sa, psiw, rates, track_rates):
+    """Stage "creepage": (ξ, η, φ) of the wheel relative to the rail at the point of branch k
+    (module docstring), at the patch centre's rolling radius and plane angle."""
+    chid, psid = rates
+    ytd, ztd, phitd = track_rates
+    ell = L + u
+    vx = V + v[d] - sig * L * psid - (r + _f(tab, i1, w1, k, X_DR)) * chid
+    vy = v[d + 1] + r * v[d + 3] - V * psiw - ytd
+    vz = v[d + 2] + sig * L * v[d + 3] - ztd - sig * ell * phitd
+    xi = vx / V
+    eta = (sig * vy * ca + vz * sa) / V
+    phi = (-chid * _f(tab, i1, w1, k, X_SIN_C) + sig * psid * _f(tab, i1, w1, k, X_COS_C)) / V
+    return xi, eta, phi
+
+
+@njit(cache=True, inline="always")
+def creep_law(A, tab, i1, w1, k, a, b, xi, eta, phi, N, mu, V, sa):
+    """Stage "creep law": (Fx, Fy, Mz, P) in the contact frame (`creep.creep_forces`)."""
+    return creep_forces(A.wr_creep, a, b, xi, eta, phi, N, mu, A.wr_G, _f(tab, i1, w1, k, X_C11),
+                        _f(tab, i1, w1, k, X_C22), _f(tab, i1, w1, k, X_C23), _f(tab, i1, w1, k, X_C33), V,
+                        A.wr_fastsim, _f(tab, i1, w1, k, X_KSPIN), sa)
+
+
+@njit(cache=True, inline="always")
+def assemble(Q, d, dt_, has_track, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz, yaw_moment):
+    """Stage "assembly": the patch's forces from the contact frame to side-local (ℓ, z) to the
+    track frame (tangential part yawed by ψ), as generalised forces on the wheelset at
+    (0, σL, −r) from its centre and, reversed, on the track body at the rail head (0, σℓ, 0).
+    Returns the track-frame force (fx, fy, fz) on the wheel. The normal force N (−sin γ, cos γ)
+    has the lateral part −N_v tan γ = N_v g'(u)."""
+    fl = -N * sa + Fy * ca
+    fz = N * ca + Fy * sa
+    fy = sig * fl + psiw * Fx
+    fx = Fx - psiw * sig * Fy * ca
+    lev = sig * L
+    Q[d] += fx
+    Q[d + 1] += fy
+    Q[d + 2] += fz
+    Q[d + 3] += lev * fz + r * fy
+    Q[d + 4] += -r * fx - Mz * sa
+    Q[d + 5] += -lev * fx + sig * Mz * ca + yaw_moment
+    if has_track:
+        Q[dt_] -= fy
+        Q[dt_ + 1] -= fz
+        Q[dt_ + 2] -= sig * ell * fz
+    return fx, fy, fz
+
+
+@njit(cache=True, inline="always")
 def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
     """Add the wheel–rail forces of all wheelsets into Q (n_q,).
 
@@ -179,34 +268,17 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
     (tangential) force on the wheel in the track frame [N], the lateral position of the heaviest
     patch in the track frame (from the centre line, y left) [m]; per branch
     (n_ws, 2, n_branch, 4): N [N], a, b [m], p0 [Pa] into ``branch_out``; scr (n_branch, 4)
-    scratch.
+    scratch. Stages per wheel: pose, geometry (the branches' gaps), then per touching patch
+    normal, creepage, creep law, assembly.
     """
     tab = A.wr_table
-    n_u = tab.shape[0]
     nb = tab.shape[1]
-    u0 = A.wr_u0
-    du = A.wr_du
-    r0 = A.wr_r0
-    G = A.wr_G
     for i in range(A.wr_ws.shape[0]):
-        bt = A.wr_track[i]
-        d = A.ws_dof[i]
-        yw, zw, phiw, psiw = q[d + 1], q[d + 2], q[d + 3], q[d + 5]
-        chid = v[d + 4]
-        psid = v[d + 5]
-        yt, zt, phit = 0.0, 0.0, 0.0
-        ytd, ztd, phitd = 0.0, 0.0, 0.0
-        dt_ = 0
-        if bt >= 0:
-            dt_ = A.dof[bt]
-            yt, zt, phit = q[dt_], q[dt_ + 1], q[dt_ + 2]
-            ytd, ztd, phitd = v[dt_], v[dt_ + 1], v[dt_ + 2]
+        d, dt_, has_track, ws, rates, tr, tr_rates = wheelset_on_track(A, q, v, i)
+        psiw = ws[3]
         for s in range(2):
             sig = 1.0 if s == 0 else -1.0
-            u = sig * (yw - yt + r0 * phit)
-            phl = sig * (phiw - phit)
-            psl = sig * psiw
-            zrel = zw - zt
+            u, phl, psl, zrel = side_pose(sig, A.wr_r0, ws, tr)
             fx_t = 0.0
             fy_t = 0.0
             fz_t = 0.0
@@ -218,7 +290,7 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
             xib, etab, phib = 0.0, 0.0, 0.0
             ycb = 0.0
             tx_t, ty_t, tz_t = 0.0, 0.0, 0.0
-            _scan(tab, u0, du, u, phl, psl, zrel, scr)  # pass 1: gaps and levers of all branches
+            _scan(tab, A.wr_u0, A.wr_du, u, phl, psl, zrel, scr)  # geometry: gaps and levers of all branches
             for k in range(nb):
                 for c in range(4):
                     branch_out[i, s, k, c] = 0.0
@@ -231,44 +303,12 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
                 L = scr[k, 1]
                 ca = _f(tab, i1, w1, k, X_COS)
                 sa = _f(tab, i1, w1, k, X_SIN)
-                sdv = math.sqrt(dv)
-                tl, tl3, el = _law(tab, i1, w1, k, dv)
-                Nv = _f(tab, i1, w1, k, X_KV) * dv * sdv * tl
-                N = Nv / ca
-                n13 = _f(tab, i1, w1, k, X_N13) * sdv * tl3
-                a = _f(tab, i1, w1, k, X_A1) * n13
-                b = _f(tab, i1, w1, k, X_B1) * n13
-                p0 = _f(tab, i1, w1, k, X_P1) * n13
+                Nv, N, a, b, p0 = normal_contact(tab, i1, w1, k, dv)
+                xi, eta, phi = creepages(tab, i1, w1, k, sig, V, v, d, L, r, u, ca, sa, psiw, rates, tr_rates)
+                Fx, Fy, Mz, P = creep_law(A, tab, i1, w1, k, a, b, xi, eta, phi, N, mu, V, sa)
                 ell = L + u
-                # rigid slip of the wheel relative to the rail (module docstring)
-                # (at the patch centre: rolling radius r + X_DR, plane angle X_SIN_C/X_COS_C)
-                vx = V + v[d] - sig * L * psid - (r + _f(tab, i1, w1, k, X_DR)) * chid
-                vy = v[d + 1] + r * v[d + 3] - V * psiw - ytd
-                vz = v[d + 2] + sig * L * v[d + 3] - ztd - sig * ell * phitd
-                xi = vx / V
-                eta = (sig * vy * ca + vz * sa) / V
-                phi = (-chid * _f(tab, i1, w1, k, X_SIN_C) + sig * psid * _f(tab, i1, w1, k, X_COS_C)) / V
-                Fx, Fy, Mz, P = creep_forces(A.wr_creep, a, b, xi, eta, phi, N, mu, G,
-                                             _f(tab, i1, w1, k, X_C11), _f(tab, i1, w1, k, X_C22),
-                                             _f(tab, i1, w1, k, X_C23), _f(tab, i1, w1, k, X_C33),
-                                             V, A.wr_fastsim, _f(tab, i1, w1, k, X_KSPIN), sa)
-                # contact frame → side-local (ℓ, z) → track frame (tangential part yawed by ψ);
-                # the normal force N (−sin γ, cos γ) has the lateral part −N_v tan γ = N_v g'(u)
-                fl = -N * sa + Fy * ca
-                fz = N * ca + Fy * sa
-                fy = sig * fl + psiw * Fx
-                fx = Fx - psiw * sig * Fy * ca
-                lev = sig * L
-                Q[d] += fx
-                Q[d + 1] += fy
-                Q[d + 2] += fz
-                Q[d + 3] += lev * fz + r * fy
-                Q[d + 4] += -r * fx - Mz * sa
-                Q[d + 5] += -lev * fx + sig * Mz * ca + 2.0 * Nv * _f(tab, i1, w1, k, F_YAW2) * psiw
-                if bt >= 0:  # reaction on the track body at the rail head (0, σℓ, 0)
-                    Q[dt_] -= fy
-                    Q[dt_ + 1] -= fz
-                    Q[dt_ + 2] -= sig * ell * fz
+                fx, fy, fz = assemble(Q, d, dt_, has_track, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz,
+                                      2.0 * Nv * _f(tab, i1, w1, k, F_YAW2) * psiw)
                 fx_t += fx
                 tx_t += fx
                 ty_t += sig * Fy * ca + psiw * Fx
@@ -283,27 +323,28 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
                 if N > nbest:
                     nbest = N
                     xib, etab, phib = xi, eta, phi
-                    ycb = yt + sig * ell  # the patch on the rail head, track frame
+                    ycb = tr[0] + sig * ell  # the patch on the rail head, track frame
                 branch_out[i, s, k, 0] = N
                 branch_out[i, s, k, 1] = a
                 branch_out[i, s, k, 2] = b
                 branch_out[i, s, k, 3] = p0
-            out[i, s, O_FX] = fx_t
-            out[i, s, O_FY] = fy_t
-            out[i, s, O_FZ] = fz_t
-            out[i, s, O_P] = p_t
-            out[i, s, O_N] = n_t
-            out[i, s, O_YQ] = (-sig * fy_t) / fz_t if fz_t > 1.0 else 0.0
-            out[i, s, O_PMAX] = pmax
-            out[i, s, O_U] = u
-            out[i, s, O_NCONTACT] = ncont
-            out[i, s, O_XI] = xib
-            out[i, s, O_ETA] = etab
-            out[i, s, O_PHI] = phib
-            out[i, s, O_TX] = tx_t
-            out[i, s, O_TY] = ty_t
-            out[i, s, O_TZ] = tz_t
-            out[i, s, O_YC] = ycb
+            o = out[i, s]
+            o[O_FX] = fx_t
+            o[O_FY] = fy_t
+            o[O_FZ] = fz_t
+            o[O_P] = p_t
+            o[O_N] = n_t
+            o[O_YQ] = (-sig * fy_t) / fz_t if fz_t > 1.0 else 0.0
+            o[O_PMAX] = pmax
+            o[O_U] = u
+            o[O_NCONTACT] = ncont
+            o[O_XI] = xib
+            o[O_ETA] = etab
+            o[O_PHI] = phib
+            o[O_TX] = tx_t
+            o[O_TY] = ty_t
+            o[O_TZ] = tz_t
+            o[O_YC] = ycb
 
 
 @njit(cache=True)
@@ -330,18 +371,9 @@ def wheel_rail_energy(A, q):
     b = np.zeros((nb, 4))
     e = 0.0
     for i in range(A.wr_ws.shape[0]):
-        bt = A.wr_track[i]
-        d = A.ws_dof[i]
-        yt, zt, phit = 0.0, 0.0, 0.0
-        if bt >= 0:
-            dt_ = A.dof[bt]
-            yt, zt, phit = q[dt_], q[dt_ + 1], q[dt_ + 2]
+        _, _, _, ws, _, tr, _ = wheelset_on_track(A, q, q, i)  # (velocities unused)
         for s in range(2):
-            sig = 1.0 if s == 0 else -1.0
-            u = sig * (q[d + 1] - yt + A.wr_r0 * phit)
-            phl = sig * (q[d + 3] - phit)
-            psl = sig * q[d + 5]
-            zrel = q[d + 2] - zt
+            u, phl, psl, zrel = side_pose(1.0 if s == 0 else -1.0, A.wr_r0, ws, tr)
             _scan(tab, A.wr_u0, A.wr_du, u, phl, psl, zrel, b)
             for k in range(nb):
                 if b[k, 0] < 0.0 and not _merged(b, k, A.wr_merge):
