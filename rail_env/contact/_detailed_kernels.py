@@ -124,9 +124,12 @@ def solve_normal_patch(T, gap, p, approach, force, warm, tol, max_iter):
 @njit(cache=True)
 def patch_tables(M, built, lx, ly, dx, dy, nu, Gm, nx, ny, hx, hy):
     """`tables` plus a fifth slot holding (hx, hy) in [4, 0, 0:2] (so a patch carries its grid)."""
-    t = tables(M, built, lx, ly, dx, dy, nu, Gm, nx, ny)
+    n = (M.shape[3] + 1) // 2
+    if not built[lx, ly]:
+        table_kernel(n, n, dx / 2.0 ** lx, dy / 2.0 ** ly, nu, Gm, M[lx, ly])
+        built[lx, ly] = True
     out = np.empty((5, 2 * nx - 1, 2 * ny - 1))
-    out[:4] = t
+    out[:4] = M[lx, ly, :, n - nx:n + nx - 1, n - ny:n + ny - 1]  # (one copy, not tables' two)
     out[4, 0, 0] = hx
     out[4, 0, 1] = hy
     return out

@@ -31,6 +31,8 @@ from rail_env.mbs.integrators import FLANGE_CLIMB, NADAL, NON_FINITE, OUT_OF_BOU
 from rail_env.mbs.parameters import TrackParameters, VehicleParameters
 
 CONTACT_MODELS = ("fast", "detailed")
+#: contact="detailed": the default interval between detailed solves [s] (500 Hz; `multirate`)
+DETAILED_INTERVAL = 2e-3
 #: divergence / derailment reason codes (State.reason)
 REASONS = {0: "", NON_FINITE: "non-finite state", OUT_OF_BOUNDS: "state out of bounds",
            NADAL: "Nadal Y/Q limit exceeded", FLANGE_CLIMB: "flange climb beyond the flange height"}
@@ -107,6 +109,8 @@ class Model:
     #: contact="detailed": integrator steps between detailed solves (`multirate`; 0: every RK stage)
     detailed_every: int = 4
     detailed_grid: float = 0.75e-3  #: contact="detailed": grid element of the patches [m] (paper §3)
+    #: contact="detailed": relative change that ends the normal and tangential iterations [-]
+    detailed_tol: float = 1e-4
 
     @property
     def n_q(self) -> int:
@@ -195,8 +199,8 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 vehicle: str = "coach", contact: str = "fast", creep: str = "hybrid",
                 action_mode: str = "none", geometry=None, dt: float = 5e-4, axle_load: float | None = None,
                 fastsim_grid: tuple | None = None, material: Material | None = None,
-                merge_distance: float = 0.012, detailed_every: int = 4,
-                detailed_grid: float = 0.75e-3) -> Model:
+                merge_distance: float = 0.012, detailed_every: int | None = None,
+                detailed_grid: float = 0.75e-3, detailed_tol: float = 1e-4) -> Model:
     """Build the model.
 
     parameters, track: `VehicleParameters`, `TrackParameters` (defaults: the reference set);
@@ -214,12 +218,12 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     (the two minima of the S1002/UIC60 gap curve near the centred position, 11 mm apart), so the
     fast model keeps the deeper one only (see `forces.wheel_rail`); detailed_every: contact="detailed"
     solves the detailed element every this many integrator steps and holds the difference to the
-    fast element in between (`multirate`: 4 × 0.5 ms = 500 Hz; 0 solves it at every RK stage, the
-    reference); detailed_grid: its grid element [m] (paper §3: 0.75 mm).
+    fast element in between (`multirate`; default DETAILED_INTERVAL / dt: 4 at 0.5 ms, 2 at the
+    env's 1 ms; 0 solves it at every RK stage, the reference); detailed_grid: its grid element [m] (paper §3: 0.75 mm); detailed_tol: its solvers'
+    tolerance on the relative change (1e-4: forces within 5e-5 of a 1e-9 solution along the
+    410 km/h limit cycle, far inside the multirate error, at three quarters of 1e-5's iterations).
     """
     merge_distance = v.non_negative("merge_distance", merge_distance)
-    detailed_every = v.integer("detailed_every", detailed_every, 0, 1000)
-    detailed_grid = v.in_range("detailed_grid", detailed_grid, 1e-4, 5e-3)
     p = VehicleParameters() if parameters is None else parameters
     t = TrackParameters() if track is None else track
     if not isinstance(p, VehicleParameters):
@@ -231,6 +235,11 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     v.choice("creep", creep, tuple(CREEP_LAWS))
     v.choice("action_mode", action_mode, tuple(actuators.MODES))
     dt = v.in_range("dt", dt, 1e-6, 2e-3)
+    if detailed_every is None:
+        detailed_every = max(1, round(DETAILED_INTERVAL / dt))
+    detailed_every = v.integer("detailed_every", detailed_every, 0, 1000)
+    detailed_grid = v.in_range("detailed_grid", detailed_grid, 1e-4, 5e-3)
+    detailed_tol = v.in_range("detailed_tol", detailed_tol, 1e-12, 1e-2)
     material = Material() if material is None else material
     if vehicle == "coach":
         topo = _vehicle.coach(p, t)
@@ -305,7 +314,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     pen = (wheel_load / table[i0, k0, X_KV]) ** (2.0 / 3.0)
     return Model(parameters=p, track=t, topology=topo, arrays=arrays, contact=contact, action_mode=action_mode,
                  dt=dt, material=material, contact_geometry=geo, static_wheel_load=wheel_load,
-                 detailed_every=detailed_every, detailed_grid=detailed_grid,
+                 detailed_every=detailed_every, detailed_grid=detailed_grid, detailed_tol=detailed_tol,
                  static_penetration=pen)
 
 

@@ -88,7 +88,7 @@ def advance(model, state, control, n_sub: int, out) -> None:
     ``out.info``: "detailed" True, "converged" (N,) every solve of the call converged, "solves"
     the number of solves, "iterations" (N, 2) their CG iterations and Gauss–Seidel sweeps, and
     "element" the element (its ``fields`` are those of the last solve)."""
-    el = element(model, state.n, model.detailed_grid, cache=state.extra)
+    el = element(model, state.n, cache=state.extra)
     if model.detailed_every == 0:
         return stagewise(model, state, control, n_sub, out, el)
     n = state.n

@@ -29,6 +29,8 @@ import math
 
 import numpy as np
 
+from rail_env.contact.element import DEFAULT_GRID
+
 #: reference normal loads of the calibration [N]: the static wheel load of the coach, and a
 #: flange-impact load (the detailed stiffness grows faster than Hertz' δ^1.5 on conformal patches)
 REFERENCE_LOAD = 60e3
@@ -36,8 +38,9 @@ HIGH_LOAD = 250e3
 #: the flange-root band [m] where the contact point slides quickly onto the flange: calibrated on
 #: a finer u grid (``fine_step``)
 ROOT_BAND = (0.006, 0.0072)
-#: grid element of the calibration solves [m] (the detailed model's 0.75 mm, refined if needed)
-GRID = 0.75e-3
+#: grid element of the calibration solves [m] (the detailed element's default, paper §3: 0.75 mm;
+#: refined if needed)
+GRID = DEFAULT_GRID
 
 
 def _solve(track, pose, side, material):

@@ -20,26 +20,27 @@ import numpy as np
 from numba import njit
 
 from rail_env.contact._geometry_kernels import C_R0
+from rail_env.mbs.forces.wheel_rail import wheelset_on_track
 from rail_env.mbs.forces.wheel_rail import (N_OUT, O_FX, O_FY, O_FZ, O_N, O_NCONTACT, O_P, O_PMAX, O_TX,
                                             O_TZ, O_YC, O_YQ)
 
-#: grid element size of the detailed solution [m] (paper §3: Δa = 0.75 mm); `Model.detailed_grid`
-GRID = 0.75e-3
 #: the per-wheel outputs the detailed element gives (the others, u and the creepages of the
 #: heaviest patch, stay the fast element's)
 DETAILED_OUTPUTS = (O_FX, O_FY, O_FZ, O_P, O_N, O_YQ, O_PMAX, O_TX, O_TX + 1, O_TZ, O_YC, O_NCONTACT)
 
 
-def element(model, n: int, grid: float = GRID, cache: dict | None = None):
-    """A `DetailedElement` for n coaches of the model; with ``cache`` (a State's ``extra``) made
-    once per (n, grid) and kept there: it holds the warm starts and the last fields."""
+def element(model, n: int, grid: float | None = None, cache: dict | None = None):
+    """A `DetailedElement` for n coaches of the model (grid: default ``model.detailed_grid``;
+    tolerance ``model.detailed_tol``); with ``cache`` (a State's ``extra``) made once per (n,
+    grid, tolerance) and kept there: it holds the warm starts and the last fields."""
     from rail_env.contact.element import DetailedElement
 
-    key = ("detailed_element", int(n), float(grid))
+    grid = model.detailed_grid if grid is None else grid
+    key = ("detailed_element", int(n), float(grid), float(model.detailed_tol))
     el = None if cache is None else cache.get(key)
     if el is None:
         el = DetailedElement(n, len(model.arrays.ws_dof), track=model.contact_geometry.track,
-                             material=model.material, grid=grid)
+                             material=model.material, grid=grid, tol=model.detailed_tol)
         if cache is not None:
             cache[key] = el
     return el
@@ -48,24 +49,37 @@ def element(model, n: int, grid: float = GRID, cache: dict | None = None):
 def pose_velocity(model, Y, speed):
     """(pose (n, n_ws, 4), velocity (n, n_ws, 6)) of every wheelset relative to its track body
     for state vectors Y (n, n_y) at running speeds (n,) [m/s]: y, z, roll, yaw [m, rad] and the
-    forward speed V + ẋ (so that ξ matches the fast element's), ẏ, ż, roll rate, yaw rate, χ̇."""
+    forward speed V + ẋ (so that ξ matches the fast element's), ẏ, ż, roll rate, yaw rate, χ̇ —
+    from the fast element's `wheel_rail.wheelset_on_track`."""
     a = model.arrays
-    nq = a.n_q
-    Y = np.atleast_2d(Y)
+    Y = np.ascontiguousarray(np.atleast_2d(Y), dtype=float)
     n = Y.shape[0]
-    n_ws = len(a.ws_dof)
-    pose = np.zeros((n, n_ws, 4))
-    vel = np.zeros((n, n_ws, 6))
-    for i, d in enumerate(a.ws_dof):
-        q, v = Y[:, d:d + 6], Y[:, nq + d:nq + d + 6]
-        bt = a.wr_track[i]
-        t = Y[:, a.dof[bt]:a.dof[bt] + 3] if bt >= 0 else np.zeros((n, 3))
-        td = Y[:, nq + a.dof[bt]:nq + a.dof[bt] + 3] if bt >= 0 else np.zeros((n, 3))
-        pose[:, i] = np.stack([q[:, 1] - t[:, 0] + a.wr_r0 * t[:, 2], q[:, 2] - t[:, 1], q[:, 3] - t[:, 2],
-                               q[:, 5]], axis=-1)
-        vel[:, i] = np.stack([np.asarray(speed) + v[:, 0], v[:, 1] - td[:, 0], v[:, 2] - td[:, 1],
-                              v[:, 3] - td[:, 2], v[:, 5], v[:, 4]], axis=-1)
+    pose = np.zeros((n, len(a.ws_dof), 4))
+    vel = np.zeros((n, len(a.ws_dof), 6))
+    _pose_velocity(a, Y, np.broadcast_to(np.asarray(speed, dtype=float), (n,)).copy(), pose, vel)
     return pose, vel
+
+
+@njit(cache=True)
+def _pose_velocity(A, Y, speed, pose, vel):
+    n_q = A.n_q
+    for m in range(Y.shape[0]):
+        q = Y[m, :n_q]
+        v = Y[m, n_q:2 * n_q]
+        for i in range(A.ws_dof.shape[0]):
+            d, _, _, ws, rates, tr, tr_rates = wheelset_on_track(A, q, v, i)
+            p = pose[m, i]
+            p[0] = ws[0] - tr[0] + A.wr_r0 * tr[2]
+            p[1] = ws[1] - tr[1]
+            p[2] = ws[2] - tr[2]
+            p[3] = ws[3]
+            w = vel[m, i]
+            w[0] = speed[m] + v[d]
+            w[1] = v[d + 1] - tr_rates[0]
+            w[2] = v[d + 2] - tr_rates[1]
+            w[3] = v[d + 3] - tr_rates[2]
+            w[4] = rates[1]
+            w[5] = rates[0]
 
 
 def evaluate_detailed(model, y, speed, grid=None, mu=None):
@@ -74,7 +88,7 @@ def evaluate_detailed(model, y, speed, grid=None, mu=None):
     `DetailedElement.fields`) for one coach's state vector y (n_y,) at the running speed [m/s]
     and friction coefficient mu [-] (default: the model's)."""
     mu = model.parameters.friction_coefficient if mu is None else float(mu)
-    el = element(model, 1, model.detailed_grid if grid is None else grid)
+    el = element(model, 1, grid)
     pose, vel = pose_velocity(model, np.asarray(y)[None, :], np.array([float(speed)]))
     o = el.evaluate(pose, vel, mu)
     fields = {(i, s): el.fields(0, i, s) for i in range(pose.shape[1]) for s in range(2)}
