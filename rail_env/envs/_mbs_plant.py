@@ -13,6 +13,7 @@ import numpy as np
 
 from rail_env.envs._plant import SENSORS, PlantOptions
 from rail_env.mbs import dynamics
+from rail_env.mbs.config import DEFAULTS
 from rail_env.mbs.forces.wheel_rail import O_ETA, O_PHI, O_XI
 from rail_env.mbs.model import MEMBER_FIELDS, build_model, reset_members, static_state
 from rail_env.mbs.parameters import TrackParameters, VehicleParameters
@@ -25,7 +26,7 @@ _BUILD_KEYS = ("dt", "creep", "fastsim_grid", "geometry")
 #: 0.1 % in frequency and 0.8 % in mean frictional power of a 0.1 ms reference (flange impacts
 #: excite a 645 Hz mode that 1 ms does not resolve for the few steps they last: see
 #: rail_env.mbs.integrators)
-ENV_DT = 1e-3
+ENV_DT = DEFAULTS.env_dt
 
 
 def _task_coach(action_mode: str) -> VehicleParameters:

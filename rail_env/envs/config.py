@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from rail_env.mbs.config import DEFAULTS
 from rail_env._validation import choice, in_range, non_negative, positive
 from rail_env.envs.task import ACTION_MODES, RewardWeights
 from rail_env.units import to_si
@@ -24,7 +25,7 @@ class HuntingConfig:
 
     speed_kmh: float = 410.0  #: [km/h] running speed (used when speed_range_kmh is None)
     speed_range_kmh: tuple[float, float] | None = None  #: [km/h] per-episode uniform speed range
-    mu: float = 0.3  #: [-] wheel–rail friction coefficient (used when mu_range is None)
+    mu: float = DEFAULTS.mu  #: [-] wheel–rail friction coefficient (used when mu_range is None)
     mu_range: tuple[float, float] | None = None  #: [-] per-episode uniform friction range
     contact: str = "fast"  #: wheel–rail contact model of rail_env.mbs, "fast" or "detailed"
     action_mode: str = "yaw_damper"  #: "yaw_damper", "semi_active" or "suspension"

@@ -22,6 +22,7 @@ from rail_env.contact.fastsim import grid_constants
 from rail_env.contact.material import Material
 from rail_env.mbs import vehicle as _vehicle
 from rail_env.mbs.bodies import BOLSTER, DOF_NAMES, GROUND, RIGID6, TRACK3, WHEELSET
+from rail_env.mbs.config import DEFAULTS, Defaults
 from rail_env.mbs.forces import actuators, bump_stop, friction_yaw, spring_damper, yaw_damper
 from rail_env.mbs.forces.creep import CREEP_LAWS
 from rail_env.contact.table import F_ANGLE, F_GAP, F_RADIUS, F_VALID
@@ -31,8 +32,7 @@ from rail_env.mbs.integrators import FLANGE_CLIMB, NADAL, NON_FINITE, OUT_OF_BOU
 from rail_env.mbs.parameters import TrackParameters, VehicleParameters
 
 CONTACT_MODELS = ("fast", "detailed")
-#: contact="detailed": the default interval between detailed solves [s] (500 Hz; `multirate`)
-DETAILED_INTERVAL = 2e-3
+
 #: divergence / derailment reason codes (State.reason)
 REASONS = {0: "", NON_FINITE: "non-finite state", OUT_OF_BOUNDS: "state out of bounds",
            NADAL: "Nadal Y/Q limit exceeded", FLANGE_CLIMB: "flange climb beyond the flange height"}
@@ -111,6 +111,7 @@ class Model:
     detailed_grid: float = 0.75e-3  #: contact="detailed": grid element of the patches [m] (paper §3)
     #: contact="detailed": relative change that ends the normal and tangential iterations [-]
     detailed_tol: float = 1e-4
+    config: Defaults = DEFAULTS  #: the resolved defaults the model was built with
 
     @property
     def n_q(self) -> int:
@@ -196,12 +197,16 @@ MEMBER_FIELDS = ("y", "t", "speed", "speed_rate", "nadal_timer", "derailed", "di
 
 
 def build_model(parameters: VehicleParameters | None = None, track: TrackParameters | None = None, *,
-                vehicle: str = "coach", contact: str = "fast", creep: str = "hybrid",
-                action_mode: str = "none", geometry=None, dt: float = 5e-4, axle_load: float | None = None,
-                fastsim_grid: tuple | None = None, material: Material | None = None,
-                merge_distance: float = 0.012, detailed_every: int | None = None,
-                detailed_grid: float = 0.75e-3, detailed_tol: float = 1e-4) -> Model:
+                config: Defaults | None = None, vehicle: str = "coach", contact: str | None = None,
+                creep: str | None = None, action_mode: str = "none", geometry=None, dt: float | None = None,
+                axle_load: float | None = None, fastsim_grid: tuple | None = None, material: Material | None = None,
+                merge_distance: float | None = None, detailed_every: int | None = None,
+                detailed_grid: float | None = None, detailed_tol: float | None = None) -> Model:
     """Build the model.
+
+    config: the numerics' defaults (`rail_env.mbs.config.Defaults`, default `DEFAULTS`); the
+    keywords contact, creep, dt, merge_distance, detailed_grid and detailed_tol override its fields
+    of the same name (None: the config's). The model keeps the resolved config (``Model.config``).
 
     parameters, track: `VehicleParameters`, `TrackParameters` (defaults: the reference set);
     vehicle: "coach" (paper Fig. 1) or "wheelset" (one free wheelset, ``axle_load`` [N]);
@@ -218,12 +223,19 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     (the two minima of the S1002/UIC60 gap curve near the centred position, 11 mm apart), so the
     fast model keeps the deeper one only (see `forces.wheel_rail`); detailed_every: contact="detailed"
     solves the detailed element every this many integrator steps and holds the difference to the
-    fast element in between (`multirate`; default DETAILED_INTERVAL / dt: 4 at 0.5 ms, 2 at the
-    env's 1 ms; 0 solves it at every RK stage, the reference); detailed_grid: its grid element [m] (paper §3: 0.75 mm); detailed_tol: its solvers'
+    fast element in between (`multirate`; default config.detailed_interval / dt: 4 at 0.5 ms, 2 at
+    the env's 1 ms; 0 solves it at every RK stage, the reference); detailed_grid: its grid element [m] (paper §3: 0.75 mm); detailed_tol: its solvers'
     tolerance on the relative change (1e-4: forces within 5e-5 of a 1e-9 solution along the
     410 km/h limit cycle, far inside the multirate error, at three quarters of 1e-5's iterations).
     """
-    merge_distance = v.non_negative("merge_distance", merge_distance)
+    cfg = DEFAULTS if config is None else config
+    if not isinstance(cfg, Defaults):
+        raise ValueError(f"config: expected rail_env.mbs.config.Defaults, got {type(cfg).__name__}")
+    given = {"contact": contact, "creep": creep, "dt": dt, "merge_distance": merge_distance,
+             "detailed_grid": detailed_grid, "detailed_tol": detailed_tol}
+    cfg = dataclasses.replace(cfg, **{k: val for k, val in given.items() if val is not None})  # validates
+    contact, creep, dt, merge_distance = cfg.contact, cfg.creep, cfg.dt, cfg.merge_distance
+    detailed_grid, detailed_tol = cfg.detailed_grid, cfg.detailed_tol
     p = VehicleParameters() if parameters is None else parameters
     t = TrackParameters() if track is None else track
     if not isinstance(p, VehicleParameters):
@@ -234,12 +246,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     v.choice("contact", contact, CONTACT_MODELS)
     v.choice("creep", creep, tuple(CREEP_LAWS))
     v.choice("action_mode", action_mode, tuple(actuators.MODES))
-    dt = v.in_range("dt", dt, 1e-6, 2e-3)
     if detailed_every is None:
-        detailed_every = max(1, round(DETAILED_INTERVAL / dt))
+        detailed_every = max(1, round(cfg.detailed_interval / dt))
     detailed_every = v.integer("detailed_every", detailed_every, 0, 1000)
-    detailed_grid = v.in_range("detailed_grid", detailed_grid, 1e-4, 5e-3)
-    detailed_tol = v.in_range("detailed_tol", detailed_tol, 1e-12, 1e-2)
     material = Material() if material is None else material
     if vehicle == "coach":
         topo = _vehicle.coach(p, t)
@@ -315,6 +324,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     return Model(parameters=p, track=t, topology=topo, arrays=arrays, contact=contact, action_mode=action_mode,
                  dt=dt, material=material, contact_geometry=geo, static_wheel_load=wheel_load,
                  detailed_every=detailed_every, detailed_grid=detailed_grid, detailed_tol=detailed_tol,
+                 config=cfg,
                  static_penetration=pen)
 
 

@@ -89,7 +89,7 @@ def dominant_frequency(t, y) -> float:
 
 
 def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: float = 5.0, model: str = "rigid",
-             contact: str = "fast", mu: float | None = None, seed: int = 0, **options) -> SimulationResult:
+             contact: str | None = None, mu: float | None = None, seed: int = 0, **options) -> SimulationResult:
     """Run ``scenario`` and return a `SimulationResult`.
 
     scenario: "centred" (undisturbed running), "hunting" (initial lateral kick ``kick`` [m] of all
@@ -98,11 +98,13 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     given, "hunting" and "run_down" use `passive_hunting_parameters()` (the reference coach
     without yaw dampers, which hunts at 410 km/h) and "centred" the reference coach.
     model: "rigid" (rigid wheelsets on the simple track, paper "rigid"); "elastic" is a later issue.
-    contact: "fast" or "detailed" (integrated: a detailed solve every ``detailed_every`` steps,
-    default 4, `rail_env.mbs.multirate`); mu: wheel–rail friction coefficient [-] (default: the
-    parameters' friction_coefficient, 0.3), as the env's. options: ``parameters`` (VehicleParameters), ``track``
-    (TrackParameters), ``dt`` [s], ``creep`` ("polach"/"fastsim"), ``output_interval`` [s]
-    (default 1 ms), ``kick`` [m], ``rate_kmh_s``, ``geometry`` (BranchTable), ``model_obj`` (a
+    contact: "fast" or "detailed" (default: the config's, "fast"; "detailed" is integrated, a
+    detailed solve every ``detailed_every`` steps, default every 2 ms: `rail_env.mbs.multirate`);
+    mu: wheel–rail friction coefficient [-] (default: the parameters' friction_coefficient, 0.3),
+    as the env's. options: ``parameters`` (VehicleParameters), ``track``
+    (TrackParameters), ``dt`` [s], ``creep`` ("polach"/"fastsim"), ``config``
+    (`rail_env.mbs.config.Defaults`: the numerics' defaults), ``output_interval`` [s] (default the
+    config's, 1 ms), ``kick`` [m], ``rate_kmh_s``, ``geometry`` (BranchTable), ``model_obj`` (a
     prebuilt Model, overrides the others).
     """
     from rail_env.mbs.dynamics import StepOutput, step
@@ -116,20 +118,20 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     speed = to_si(v.positive("speed_kmh", speed_kmh), "km/h")
     duration = v.in_range("duration", duration, 0.0, 1e5, low_open=True)
     known = {"parameters", "track", "dt", "creep", "output_interval", "kick", "rate_kmh_s", "geometry", "model_obj",
-             "fastsim_grid", "detailed_every", "detailed_grid"}
+             "fastsim_grid", "detailed_every", "detailed_grid", "config"}
     unknown = set(options) - known
     if unknown:
         raise ValueError(f"options: unknown {sorted(unknown)}; allowed are {sorted(known)}")
     m = options.get("model_obj")
     if m is None:
         kw = {k: options[k] for k in ("parameters", "track", "dt", "creep", "geometry", "fastsim_grid",
-                                      "detailed_every", "detailed_grid") if k in options}
+                                      "detailed_every", "detailed_grid", "config") if k in options}
         if scenario != "centred" and "parameters" not in kw:
             kw["parameters"] = passive_hunting_parameters()
         m = build_model(contact=contact, **kw)
     kick = v.in_range("kick", options.get("kick", 5e-3), -0.02, 0.02)
     rate = to_si(v.finite_scalar("rate_kmh_s", options.get("rate_kmh_s", -5.0)), "km/h") if scenario == "run_down" else 0.0
-    out_dt = v.in_range("output_interval", options.get("output_interval", 1e-3), m.dt, 1.0)
+    out_dt = v.in_range("output_interval", options.get("output_interval", m.config.output_interval), m.dt, 1.0)
     n_sub = max(1, int(round(out_dt / m.dt)))
     rng = np.random.default_rng(seed)
     if scenario == "centred":
@@ -159,7 +161,7 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
         y_over_q=W[..., O_YQ].copy(), max_pressure=W[..., O_PMAX].copy(), bogie_lateral=Y[:, bg_y],
         carbody_lateral=Y[:, cb_y].copy(), yaw_damper_stroke=rec["stroke"], speed=rec["V"],
         derailed=bool(state.derailed[0]), diverged=bool(state.diverged[0]), reason=state.reasons()[0],
-        scenario=scenario, contact=contact, dt=m.dt, wall_time=wall,
+        scenario=scenario, contact=m.contact, dt=m.dt, wall_time=wall,
         info={"model": m, "kick": kick, "seed": seed, "n_sub": n_sub, "mu": float(state.mu[0])},
         converged=rec["ok"],
     )

@@ -121,3 +121,24 @@ def test_simulate_detailed_and_mu():
     assert not np.allclose(det.contact_force[-1], base.contact_force[-1], rtol=1e-3)
     with pytest.raises(ValueError, match="mu"):
         simulate("hunting", duration=0.01, mu=1.5)
+
+
+def test_one_frozen_config_holds_the_defaults():
+    """`Defaults` is where build_model, simulate and the env take their defaults from; explicit
+    keywords override it; bad fields raise naming the field."""
+    import dataclasses as dc
+
+    from rail_env.envs.config import HuntingConfig
+    from rail_env.mbs.config import DEFAULTS, Defaults
+
+    m = build_model(geometry="synthetic")
+    assert (m.dt, m.contact, m.detailed_every, m.detailed_tol) == (DEFAULTS.dt, "fast", 4, DEFAULTS.detailed_tol)
+    cfg = dc.replace(DEFAULTS, dt=1e-3, contact="detailed", detailed_interval=4e-3)
+    m = build_model(geometry="synthetic", config=cfg)
+    assert (m.dt, m.contact, m.detailed_every) == (1e-3, "detailed", 4) and m.config == cfg
+    assert build_model(geometry="synthetic", config=cfg, dt=5e-4).detailed_every == 8  # keyword wins
+    assert HuntingConfig().mu == DEFAULTS.mu == m.parameters.friction_coefficient
+    with pytest.raises(ValueError, match="detailed_tol"):
+        Defaults(detailed_tol=0.5)
+    with pytest.raises(ValueError, match="config"):
+        build_model(geometry="synthetic", config={"dt": 1e-3})

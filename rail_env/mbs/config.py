@@ -1,0 +1,57 @@
+"""`Defaults`: every default of the model's numerics, held once (frozen).
+
+`build_model`, `simulate` and the environment read their defaults from a `Defaults` (``config=``,
+default `DEFAULTS`); an explicit keyword overrides the config's field of the same name. The
+vehicle and track data themselves are `VehicleParameters` and `TrackParameters`.
+
+    from rail_env.mbs.config import DEFAULTS
+    cfg = dataclasses.replace(DEFAULTS, dt=1e-3, detailed_interval=1e-3)
+    model = build_model(config=cfg)                       # or simulate(..., config=cfg)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rail_env import _validation as v
+from rail_env.constants import FRICTION_COEFFICIENT
+from rail_env.contact.element import DEFAULT_GRID
+
+
+@dataclass(frozen=True)
+class Defaults:
+    """The numerics' defaults; SI."""
+
+    #: integrator step of rail_env.mbs [s]: every linearised mode of the flange-contact limit
+    #: cycle resolved (`integrators`)
+    dt: float = 5e-4
+    #: the environment's integrator step [s]: half the cost, limit-cycle measures within 0.5 %
+    env_dt: float = 1e-3
+    #: wheel–rail friction coefficient [-] (paper; also `VehicleParameters.friction_coefficient`)
+    mu: float = FRICTION_COEFFICIENT
+    contact: str = "fast"  #: wheel–rail contact model, "fast" or "detailed"
+    creep: str = "hybrid"  #: fast creep law (`forces.creep`)
+    #: touching branches closer than this on the wheel are one patch in the fast element [m]
+    merge_distance: float = 0.012
+    #: contact="detailed": interval between detailed solves [s] (500 Hz; `multirate`)
+    detailed_interval: float = 2e-3
+    detailed_grid: float = DEFAULT_GRID  #: contact="detailed": grid element [m] (paper §3)
+    #: contact="detailed": relative change that ends the solvers' iterations [-]
+    detailed_tol: float = 1e-4
+    output_interval: float = 1e-3  #: `simulate`'s output sample interval [s]
+
+    def __post_init__(self):
+        v.in_range("dt", self.dt, 1e-6, 2e-3)
+        v.in_range("env_dt", self.env_dt, 1e-6, 2e-3)
+        v.in_range("mu", self.mu, 0.0, 2.0, low_open=True)
+        v.choice("contact", self.contact, ("fast", "detailed"))
+        v.non_negative("merge_distance", self.merge_distance)
+        v.in_range("detailed_interval", self.detailed_interval, 0.0, 0.1)
+        v.in_range("detailed_grid", self.detailed_grid, 1e-4, 5e-3)
+        v.in_range("detailed_tol", self.detailed_tol, 1e-12, 1e-2)
+        v.in_range("output_interval", self.output_interval, 1e-6, 1.0)
+
+
+DEFAULTS = Defaults()
+
+__all__ = ["Defaults", "DEFAULTS"]
