@@ -17,7 +17,7 @@ from rail_env.mbs.forces.friction_yaw import friction_yaw_forces, project
 from rail_env.mbs.forces.spring_damper import spring_damper_forces
 from rail_env.mbs.forces.wheel_rail import wheel_rail_forces
 from rail_env.mbs.forces.yaw_damper import yaw_damper_forces
-from rail_env.mbs.integrators import _advance_one, _scratch
+from rail_env.mbs.integrators import Members, Outputs, _advance_one, _scratch
 from rail_env.mbs.rhs import _work, gyroscopic, held_corrections, rhs
 
 STAGES = ("springs and dampers", "bump stops", "dry-friction yaw joint", "yaw dampers", "actuators",
@@ -80,18 +80,17 @@ def measure(model, state, reps: int = 20_000, repeat: int = 5) -> dict:
         out[name] = float(np.median(ts))
     # an RK4 step with the monitors: n steps of _advance_one from a copy of the state
     n = 2000
-    sc = _scratch(a, y.shape[0], (model.n_wheelsets, 2, 16), (model.n_wheelsets, 2))
+    n_ws = model.n_wheelsets
+    sc = _scratch(a, y.shape[0], (n_ws, 2, 16), (n_ws, 2))
+    O = Outputs(np.zeros((1, n_ws, 2, 16)), np.zeros((1, n_ws, 2, a.wr_table.shape[1], 4)), np.zeros((1, a.n_yd)),
+                np.zeros((1, a.n_yd)), np.zeros((1, a.n_q)), np.zeros((1, n_ws, 2)))
     ts = []
-    for _ in range(repeat):
-        yy = y.copy()
-        args = (np.zeros(1), np.array([V]), np.zeros(1), u, mu, hq, hw, n, model.dt,
-                np.zeros((model.n_wheelsets, 2)), np.zeros(3, np.int64), np.zeros((model.n_wheelsets, 2, 16)),
-                np.zeros((model.n_wheelsets, 2, a.wr_table.shape[1], 4)), np.zeros(a.n_yd), np.zeros(a.n_yd),
-                np.zeros(a.n_q), np.zeros((model.n_wheelsets, 2)), sc)
-        _advance_one(a, yy, *args)
-        yy = y.copy()
+    for _ in range(repeat + 1):
+        B = Members(y[None, :].copy(), np.zeros(1), np.array([V]), np.zeros(1), u[None, :], np.array([mu]),
+                    hq[None, :], hw[None], np.zeros((1, n_ws, 2)), np.zeros((1, 3), np.int64))
         t0 = time.perf_counter()
-        _advance_one(a, yy, *args)
+        _advance_one(a, B, O, 0, n, model.dt, sc)
         ts.append((time.perf_counter() - t0) / n)
+    ts = ts[1:]  # the first compiles
     out[STAGES[-1]] = float(np.median(ts))
     return out

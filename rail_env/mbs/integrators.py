@@ -40,6 +40,8 @@ frozen at its last finite state and flagged) and derailment (Nadal Y/Q above the
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 from numba import njit, prange
@@ -177,97 +179,111 @@ def _scratch(A, n_y, wheel_shape, power_shape):
     return np.empty((6, n_y)), _work(A), np.zeros(wheel_shape), np.zeros(power_shape)
 
 
+class Members(NamedTuple):
+    """What the integrator reads and advances per member (batch axis first, in place)."""
+
+    y: np.ndarray  #: (N, n_y) state vectors
+    t: np.ndarray  #: (N,) time [s]
+    speed: np.ndarray  #: (N,) running speed V [m/s]
+    rate: np.ndarray  #: (N,) its rate dV/dt [m/s²]
+    u: np.ndarray  #: (N, n_act) actuator commands, held over the call
+    mu: np.ndarray  #: (N,) friction coefficients [-]
+    hq: np.ndarray  #: (N, n_q) held generalised-force corrections (`rhs.held_corrections`)
+    hw: np.ndarray  #: (N, n_ws, 2, N_OUT) held wheel-output corrections
+    timer: np.ndarray  #: (N, n_ws, 2) Nadal timers [s]
+    flags: np.ndarray  #: (N, 3) int64 [derailed, diverged, reason]
+
+
+class Outputs(NamedTuple):
+    """What the integrator writes per member at the end state (batch axis first)."""
+
+    wheel: np.ndarray  #: (N, n_ws, 2, N_OUT) wheel–rail element outputs
+    branch: np.ndarray  #: (N, n_ws, 2, n_branch, 4) per patch N [N], a, b [m], p0 [Pa]
+    stroke: np.ndarray  #: (N, n_yd) yaw-damper strokes [m]
+    force: np.ndarray  #: (N, n_yd) yaw-damper forces [N]
+    acc: np.ndarray  #: (N, n_q) accelerations
+    power: np.ndarray  #: (N, n_ws, 2) frictional power averaged over the call [W]
+
+
 @njit(cache=True, error_model="numpy")
-def _advance_one(A, y, t, speed, rate, u, mu, hq, hw, n_sub, dt, timer, flags, wheel_out, branch_out,
-                 stroke_out, force_out, acc_out, power_out, scratch):
-    """Advance one coach (friction coefficient mu); flags = [derailed, diverged, reason] (int64
-    (3,)); scratch from `_scratch`. Returns nothing."""
+def _advance_one(A, B, O, m, n_sub, dt, scratch):
+    """Advance member m of the `Members` B by n_sub steps, its outputs into the `Outputs` O;
+    scratch from `_scratch`."""
     k, w, start, e_fric = scratch
     for i in range(e_fric.shape[0]):
         for j in range(e_fric.shape[1]):
             e_fric[i, j] = 0.0
-    done = _substeps(A, y, t, speed, rate, u, mu, hq, hw, n_sub, dt, timer, flags, k[0], k[1], k[2], k[3], k[4],
-                     k[5], w, start, e_fric)
+    y = B.y[m]
+    speed = B.speed[m:m + 1]
+    rate = B.rate[m:m + 1]
+    u = B.u[m]
+    mu = B.mu[m]
+    hq = B.hq[m]
+    hw = B.hw[m]
+    done = _substeps(A, y, B.t[m:m + 1], speed, rate, u, mu, hq, hw, n_sub, dt, B.timer[m], B.flags[m], k[0], k[1],
+                     k[2], k[3], k[4], k[5], w, start, e_fric)
     # outputs at the end state
     k1 = k[0]
     rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, hq, hw, k1, w)
-    wheel_out[:] = w[1]
-    branch_out[:] = w[2]
-    stroke_out[:] = w[3]
-    force_out[:] = w[4]
-    acc_out[:] = k1[A.n_q:2 * A.n_q]
+    O.wheel[m] = w[1]
+    O.branch[m] = w[2]
+    O.stroke[m] = w[3]
+    O.force[m] = w[4]
+    O.acc[m] = k1[A.n_q:2 * A.n_q]
     if done > 0:
-        power_out[:] = e_fric / (done * dt)
+        O.power[m] = e_fric / (done * dt)
     else:
-        power_out[:] = w[1][:, :, O_P]
+        O.power[m] = w[1][:, :, O_P]
 
 
 @njit(cache=True)
-def advance_serial(A, Y, T, speed, rate, U, mu, HQ, HW, n_sub, dt, timer, flags, wheel_out, branch_out,
-                   stroke_out, force_out, acc_out, power_out):
+def advance_serial(A, B, O, n_sub, dt):
     """As `advance`, on one thread (for N = 1 and small batches, where waking a thread pool on a
     loaded machine costs more than it saves)."""
-    scratch = _scratch(A, Y.shape[1], wheel_out.shape[1:], power_out.shape[1:])
-    for m in range(Y.shape[0]):
-        if flags[m, 1] != 0:
-            continue
-        _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], HQ[m], HW[m], n_sub, dt, timer[m],
-                     flags[m], wheel_out[m], branch_out[m], stroke_out[m], force_out[m], acc_out[m],
-                     power_out[m], scratch)
+    scratch = _scratch(A, B.y.shape[1], O.wheel.shape[1:], O.power.shape[1:])
+    for m in range(B.y.shape[0]):
+        if B.flags[m, 1] == 0:
+            _advance_one(A, B, O, m, n_sub, dt, scratch)
 
 
 @njit(cache=True, parallel=True)
-def advance(A, Y, T, speed, rate, U, mu, HQ, HW, n_sub, dt, timer, flags, wheel_out, branch_out, stroke_out,
-            force_out, acc_out, power_out, n_block):
-    """Advance N coaches by ``n_sub`` RK4 steps of ``dt`` [s], in place (batch axis first).
-
-    Y (N, n_y); T, speed, rate (N,); U (N, n_act) actuator commands (held over the call); mu (N,)
-    friction coefficients [-]; HQ (N, n_q), HW (N, n_ws, 2, N_OUT) corrections held over the call
-    (`rhs.held_corrections`; zeros for the fast model);
-    timer (N, n_ws, 2) Nadal timers; flags (N, 3) int64 [derailed, diverged, reason]. Outputs at
-    the end state: wheel_out (N, n_ws, 2, N_OUT), branch_out (N, n_ws, 2, n_branch, 4),
-    stroke_out, force_out (N, n_yd), acc_out (N, n_q) accelerations, power_out (N, n_ws, 2)
-    frictional power averaged over the call [W]. Diverged members are skipped.
+def advance(A, B, O, n_sub, dt, n_block):
+    """Advance the N coaches of the `Members` B by ``n_sub`` RK4 steps of ``dt`` [s], in place,
+    the outputs at the end state into the `Outputs` O. Diverged members are skipped.
 
     The members are split into ``n_block`` contiguous blocks (one per thread, as numba's static
     schedule would), and each block allocates its scratch once: per member it cost ~1 µs, 2 % of
     a member's 10 ms step. (``n_block`` is an argument: numba cannot cache a function that asks
     for the thread count itself.)
     """
-    n = Y.shape[0]
+    n = B.y.shape[0]
     n_block = max(1, min(n_block, n))
     for c in prange(n_block):
-        scratch = _scratch(A, Y.shape[1], wheel_out.shape[1:], power_out.shape[1:])
+        scratch = _scratch(A, B.y.shape[1], O.wheel.shape[1:], O.power.shape[1:])
         for m in range(c * n // n_block, (c + 1) * n // n_block):
-            if flags[m, 1] != 0:
-                continue
-            _advance_one(A, Y[m], T[m:m + 1], speed[m:m + 1], rate[m:m + 1], U[m], mu[m], HQ[m], HW[m], n_sub, dt,
-                         timer[m], flags[m], wheel_out[m], branch_out[m], stroke_out[m], force_out[m],
-                         acc_out[m], power_out[m], scratch)
+            if B.flags[m, 1] == 0:
+                _advance_one(A, B, O, m, n_sub, dt, scratch)
 
 
 @njit(cache=True)
-def advance_recorded(A, y, t, speed, rate, u, mu, hq, hw, n_out, n_sub, dt, timer, flags, rec_t, rec_v, rec_y,
-                     rec_wheel, rec_power, rec_stroke):
-    """One coach over ``n_out`` output samples of ``n_sub`` steps each, recording inside the
-    compiled loop (what `simulate` calls): sample 0 is the initial state, sample i the state after
-    i·n_sub steps. y (n_y,), t, speed, rate (1,), u (n_act,), hq (n_q,), hw (n_ws, 2, N_OUT),
-    timer (n_ws, 2), flags (3,) as in `advance`; records rec_t, rec_v (n_out,) [s, m/s], rec_y
+def advance_recorded(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec_power, rec_stroke):
+    """One coach (the `Members` B with N = 1) over ``n_out`` output samples of ``n_sub`` steps
+    each, recording inside the compiled loop (what `simulate` calls): sample 0 is the initial
+    state, sample i the state after i·n_sub steps. Records rec_t, rec_v (n_out,) [s, m/s], rec_y
     (n_out, n_y), rec_wheel (n_out, n_ws, 2, N_OUT), rec_power (n_out, n_ws, 2) [W] (mean over
     the interval before the sample), rec_stroke (n_out, n_yd) [m]. Stops after the sample at
     which the coach diverged; returns the number of samples recorded."""
     n_ws = rec_wheel.shape[1]
-    scratch = _scratch(A, y.shape[0], rec_wheel.shape[1:], rec_power.shape[1:])
-    branch = np.zeros((n_ws, 2, A.wr_table.shape[1], 4))
-    force = np.zeros(A.n_yd)
-    acc = np.zeros(A.n_q)
+    scratch = _scratch(A, B.y.shape[1], rec_wheel.shape[1:], rec_power.shape[1:])
+    O = Outputs(rec_wheel[:1], np.zeros((1, n_ws, 2, A.wr_table.shape[1], 4)), rec_stroke[:1], np.zeros((1, A.n_yd)),
+                np.zeros((1, A.n_q)), rec_power[:1])
     for i in range(n_out):
-        _advance_one(A, y, t, speed, rate, u, mu, hq, hw, 0 if i == 0 else n_sub, dt, timer, flags, rec_wheel[i],
-                     branch, rec_stroke[i], force, acc, rec_power[i], scratch)
-        rec_t[i] = t[0]
-        rec_v[i] = speed[0]
-        rec_y[i] = y
-        if flags[1] != 0:
+        O = Outputs(rec_wheel[i:i + 1], O.branch, rec_stroke[i:i + 1], O.force, O.acc, rec_power[i:i + 1])
+        _advance_one(A, B, O, 0, 0 if i == 0 else n_sub, dt, scratch)
+        rec_t[i] = B.t[0]
+        rec_v[i] = B.speed[0]
+        rec_y[i] = B.y[0]
+        if B.flags[0, 1] != 0:
             return i + 1
     return n_out
 
@@ -292,6 +308,13 @@ def project_batch(A, Y):
         project(A, Y[m, n_fr0:])
 
 
+def members(state, control, hq, hw, flags) -> Members:
+    """The `Members` record of a `State` (its arrays, not copies) with the commands (N, n_act),
+    held corrections and the int64 flags (N, 3)."""
+    return Members(state.y, state.t, state.speed, state.speed_rate, control, state.mu, hq, hw, state.nadal_timer,
+                   flags)
+
+
 def integrate(model, state, control, n_sub: int, out, hq, hw) -> None:
     """Advance ``state`` (N coaches) in place by ``n_sub`` steps of ``model.dt`` under ``control``
     (N, n_act) and the held corrections hq (N, n_q), hw (N, n_ws, 2, N_OUT), with the monitors;
@@ -301,13 +324,13 @@ def integrate(model, state, control, n_sub: int, out, hq, hw) -> None:
     f[:, 0] = state.derailed
     f[:, 1] = state.diverged
     f[:, 2] = state.reason
-    args = (model.arrays, state.y, state.t, state.speed, state.speed_rate, control, state.mu, hq, hw,
-            int(n_sub), model.dt, state.nadal_timer, f, out.wheel, out.branch, out.yaw_damper_stroke,
-            out.yaw_damper_force, out.acceleration, out.frictional_power)
+    B = members(state, control, hq, hw, f)
+    O = Outputs(out.wheel, out.branch, out.yaw_damper_stroke, out.yaw_damper_force, out.acceleration,
+                out.frictional_power)
     if state.n >= PARALLEL_THRESHOLD:
-        advance(*args, numba.get_num_threads())
+        advance(model.arrays, B, O, int(n_sub), model.dt, numba.get_num_threads())
     else:
-        advance_serial(*args)
+        advance_serial(model.arrays, B, O, int(n_sub), model.dt)
     state.derailed[:] = f[:, 0] != 0
     state.diverged[:] = f[:, 1] != 0
     state.reason[:] = f[:, 2]

@@ -170,7 +170,7 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
 def _record_compiled(m, state, n_t: int, n_sub: int) -> dict:
     """The fast model: every output sample recorded inside one compiled loop
     (`integrators.advance_recorded`), no Python per sample."""
-    from rail_env.mbs.integrators import advance_recorded
+    from rail_env.mbs.integrators import advance_recorded, members
 
     a = m.arrays
     if state.mu is None:
@@ -178,11 +178,11 @@ def _record_compiled(m, state, n_t: int, n_sub: int) -> dict:
     n_ws = m.n_wheelsets
     rec = {"t": np.zeros(n_t), "V": np.zeros(n_t), "y": np.zeros((n_t, m.n_y)), "wheel": np.zeros((n_t, n_ws, 2, N_OUT)),
            "power": np.zeros((n_t, n_ws, 2)), "stroke": np.zeros((n_t, a.n_yd))}
-    flags = np.array([int(state.derailed[0]), int(state.diverged[0]), int(state.reason[0])], np.int64)
-    n = advance_recorded(a, state.y[0], state.t, state.speed, state.speed_rate, np.zeros(a.n_act), float(state.mu[0]),
-                         np.zeros(a.n_q), np.zeros((n_ws, 2, N_OUT)), n_t, n_sub, m.dt, state.nadal_timer[0], flags,
-                         rec["t"], rec["V"], rec["y"], rec["wheel"], rec["power"], rec["stroke"])
-    state.derailed[0], state.diverged[0], state.reason[0] = flags[0] != 0, flags[1] != 0, flags[2]
+    flags = np.array([[int(state.derailed[0]), int(state.diverged[0]), int(state.reason[0])]], np.int64)
+    B = members(state, np.zeros((1, a.n_act)), np.zeros((1, a.n_q)), np.zeros((1, n_ws, 2, N_OUT)), flags)
+    n = advance_recorded(a, B, n_t, n_sub, m.dt, rec["t"], rec["V"], rec["y"], rec["wheel"], rec["power"],
+                         rec["stroke"])
+    state.derailed[0], state.diverged[0], state.reason[0] = flags[0, 0] != 0, flags[0, 1] != 0, flags[0, 2]
     rec = {k: val[:n] for k, val in rec.items()}
     rec["ok"] = np.ones(n, bool)
     return rec
