@@ -1,8 +1,9 @@
 """contact="detailed" (the paper's gap field + grid solvers) against the fast element at the same
-kinematics, centred running: normal forces within 20 % (measured +15.6 %: the detailed solver
-sees one non-Hertzian patch with two pressure maxima, paper Fig. 10, where the fast element keeps
-the deeper of the two merged Hertz points), mirror-symmetric, and the spin creep forces of both
-have the same sign."""
+kinematics, centred running: normal forces within 1 % (measured −0.46 % at 200 km/h: the fast
+table's normal law is calibrated on the detailed solver, `forces._calibration`, although the
+detailed solver sees one non-Hertzian patch with two pressure maxima, paper Fig. 10, where the
+fast element keeps the deeper of the two merged Hertz points; before that calibration the
+difference was +15.6 %), mirror-symmetric, and the spin creep forces of both have the same sign."""
 
 import numpy as np
 
@@ -18,7 +19,7 @@ def test_detailed_matches_fast_on_centred_running(coach):
     step(coach, s, n_sub=0, out=out)
     F, T, P, pmax, sols = evaluate_detailed(coach, s.y[0], s.speed[0])
     fast = out.contact_force[0]
-    np.testing.assert_allclose(F[..., 2], fast[..., 2], rtol=0.2)
+    np.testing.assert_allclose(F[..., 2], fast[..., 2], rtol=0.01)
     np.testing.assert_allclose(F[:, 0, 2], F[:, 1, 2], rtol=1e-6)  # left/right symmetric
     np.testing.assert_allclose(F[:, 0, 1], -F[:, 1, 1], rtol=1e-6, atol=1.0)
     assert np.all(P > 0) and np.all(pmax > 0.5e9)  # frictional power from spin; GPa pressures
