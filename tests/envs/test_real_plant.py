@@ -159,3 +159,31 @@ def test_diverged_member_real_plant():
     np.testing.assert_array_equal(obs[[0, 2]], o_ref[[0, 2]])
     obs, r, term, *_ = env.step(z)
     assert not term.any() and np.isfinite(obs).all()
+
+
+def test_detailed_contact_env_is_integrated():
+    """contact="detailed": the env's coach moves under the detailed element (its trajectory leaves
+    the fast one's), every solve converges (``info["converged"]``), and the contact fields the
+    recorder reads are those of the element's last solve — at the end state of the step, where
+    the default 2 ms rate puts a solve."""
+    kw = dict(speed_kmh=410.0, **REAL)
+    fast = HuntingEnv(**kw)
+    det = HuntingEnv(contact="detailed", **kw)
+    fast.reset(seed=3)
+    det.reset(seed=3)
+    a = np.zeros(4)
+    for _ in range(3):
+        of, *_ = fast.step(a)
+        od, _, term, trunc, info = det.step(a)
+        assert info["converged"] and not (term or trunc)
+    assert np.isfinite(od).all() and not np.allclose(od, of)
+    plant = det._batch.plant
+    assert plant.model.detailed_every == 2 and plant.n_sub % plant.model.detailed_every == 0
+    el = plant.out.info["element"]
+    (f,) = plant.contact_fields(0, [(0, 1)])
+    patches = el.fields(0, 0, 1)
+    heaviest = max(patches, key=lambda p: p["normal_force"])
+    np.testing.assert_array_equal(f["pressure"], heaviest["pressure"])
+    assert f["pressure"].max() > 0.5e9  # a wheel–rail contact: GPa
+    # the step's outputs are that solve's: its patches' normal forces sum to the wheel's
+    np.testing.assert_allclose(sum(p["normal_force"] for p in patches), plant.out.normal_force[0, 0, 1], rtol=1e-12)
