@@ -12,8 +12,14 @@ import numpy as np
 
 
 def finite_array(name: str, value, *, ndim: int | None = None, shape: tuple | None = None) -> np.ndarray:
-    """Return ``value`` as a float64 array; raise if it holds NaN/inf or has the wrong shape."""
-    arr = np.asarray(value, dtype=float)
+    """Return ``value`` as a float64 array; raise if it is missing or not numeric, holds NaN/inf, or
+    has the wrong shape."""
+    if value is None:
+        raise ValueError(f"{name}: expected an array of numbers, got None")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected an array of numbers, got {type(value).__name__} {value!r:.80}") from None
     if ndim is not None and arr.ndim != ndim:
         raise ValueError(f"{name}: expected an array with {ndim} dimension(s), got shape {arr.shape}")
     if shape is not None and any(s is not None and s != a for s, a in zip(shape, arr.shape)) or (

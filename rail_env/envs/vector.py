@@ -140,6 +140,11 @@ def check_action(actions, shape: tuple[int, ...]) -> np.ndarray:
 
 
 def _check_options(options, num_envs):
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise TypeError(f"options: expected a dict of reset options {list(RESET_OPTIONS)} or None, "
+                        f"got {type(options).__name__}")
     if not options:
         return {}
     unknown = sorted(set(options) - set(RESET_OPTIONS))
@@ -189,7 +194,7 @@ class HuntingVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int = 1, *, max_episode_steps: int | None = 500,
                  render_mode: str | None = None, **kwargs):
-        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, (bool, np.bool_)) or num_envs < 1:
             raise ValueError(f"num_envs: must be an integer >= 1, got {num_envs!r}")
         if max_episode_steps is not None and (not isinstance(max_episode_steps, (int, np.integer))
                                               or max_episode_steps < 1):

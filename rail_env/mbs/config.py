@@ -18,6 +18,10 @@ from rail_env.constants import FRICTION_COEFFICIENT
 from rail_env.contact.element import DEFAULT_GRID
 
 
+#: the integrator steps allowed [s]: RK4's stability limit on the contact modes (`integrators`)
+MIN_DT, MAX_DT = 1e-6, 1e-3
+
+
 @dataclass(frozen=True)
 class Defaults:
     """The numerics' defaults; SI."""
@@ -41,8 +45,12 @@ class Defaults:
     output_interval: float = 1e-3  #: `simulate`'s output sample interval [s]
 
     def __post_init__(self):
-        v.in_range("dt", self.dt, 1e-6, 2e-3)
-        v.in_range("env_dt", self.env_dt, 1e-6, 2e-3)
+        for name in ("dt", "env_dt"):
+            step = v.finite_scalar(name, getattr(self, name))
+            if not MIN_DT <= step <= MAX_DT:
+                raise ValueError(f"{name}: must lie in [{MIN_DT}, {MAX_DT}] s, got {step}: above {MAX_DT} s the "
+                                 "explicit RK4 step is outside the stability limit of the wheel–rail contact "
+                                 "modes (rail_env.mbs.integrators: 2 ms diverges)")
         v.in_range("mu", self.mu, 0.0, 2.0, low_open=True)
         v.choice("contact", self.contact, ("fast", "detailed"))
         v.non_negative("merge_distance", self.merge_distance)
@@ -54,4 +62,4 @@ class Defaults:
 
 DEFAULTS = Defaults()
 
-__all__ = ["Defaults", "DEFAULTS"]
+__all__ = ["Defaults", "DEFAULTS", "MIN_DT", "MAX_DT"]

@@ -34,6 +34,7 @@ from __future__ import annotations
 import os
 import re
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -107,8 +108,21 @@ def _looks_upside_down(y: np.ndarray, z: np.ndarray, kind: str) -> bool:
     return z[inner].min() >= min(z[0], z[-1]) and z[inner].max() > max(z[0], z[-1])
 
 
-def read_points(path, *, kind: str | None, flip_z: bool | None, mirror: bool):
-    """(y (n,), z (n,) [m], kind) of a profile file in the local frame (module docstring)."""
+#: a wheel or rail profile spans tens of millimetres laterally: one narrower than this [m] was
+#: written in metres (read as mm it would be 1000× too small)
+MIN_EXTENT = 5e-3
+#: ... and a profile wider than this [m] is not one: a narrow file read as metres beyond it stays mm
+MAX_EXTENT = 0.5
+UNITS = ("auto", "mm", "m")
+
+
+def read_points(path, *, kind: str | None, flip_z: bool | None, mirror: bool, units: str = "auto"):
+    """(y (n,), z (n,) [m], kind) of a profile file in the local frame (module docstring).
+
+    units: "mm" or "m" for the numbers of a table or MiniProf file (SIMPACK files state theirs);
+    "auto" reads mm unless the profile would then span less than MIN_EXTENT while read as metres
+    it would span a plausible MIN_EXTENT…MAX_EXTENT: then the file is taken to be in metres, with a
+    warning; "mm" raises in that case."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in SUFFIXES:
@@ -119,10 +133,20 @@ def read_points(path, *, kind: str | None, flip_z: bool | None, mirror: bool):
     if b"\0" in raw[:4096]:
         raise ValueError(f"{path}: looks like a binary file; export the profile as text (y z in mm)")
     text = raw.decode("utf-8", errors="replace")
+    choice("units", units, UNITS)
     if fmt == "simpack":
         pts, factor = _parse_simpack(text, path)
     else:
-        pts, factor = _rows(text.splitlines(), path), 1000.0
+        pts, factor = _rows(text.splitlines(), path), (1.0 if units == "m" else 1000.0)
+    extent = (np.nanmax(pts[:, 0]) - np.nanmin(pts[:, 0])) / factor if np.isfinite(pts[:, 0]).any() else 0.0
+    if fmt != "simpack" and units != "m" and 0.0 < extent < MIN_EXTENT \
+            and MIN_EXTENT <= extent * 1000.0 <= MAX_EXTENT:
+        msg = (f"{path}: read in mm the profile spans only {extent * 1e3:.4g} mm laterally; the file looks "
+               f"written in metres")
+        if units == "mm":
+            raise ValueError(msg + " (pass units='m' or 'auto')")
+        warnings.warn(msg + ": read as metres (units='mm' would raise, units='m' says so)", stacklevel=3)
+        factor = 1.0
     y, z = pts[:, 0] / factor, pts[:, 1] / factor  # file units per metre (mm: 1000)
     bad = ~(np.isfinite(y) & np.isfinite(z))
     if bad.any():
@@ -174,4 +198,4 @@ def write_points(y, z, name: str, kind: str, path, *, fmt: str | None = None) ->
     return path
 
 
-__all__ = ["read_points", "write_points", "SUFFIXES"]
+__all__ = ["read_points", "write_points", "SUFFIXES", "UNITS", "MIN_EXTENT"]

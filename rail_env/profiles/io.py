@@ -13,15 +13,16 @@ from rail_env.profiles.profile import Profile
 
 
 def read_profile(path, *, kind: str | None = None, flip_z: bool | None = None, mirror: bool = False,
-                 name: str | None = None) -> Profile:
+                 name: str | None = None, units: str = "auto") -> Profile:
     """Read a wheel or rail profile file into a :class:`Profile` (metres, local frame).
 
     ``kind``: "rail" or "wheel"; default from the suffix (tables: "rail"). ``flip_z`` (None:
-    detected from the shape), ``mirror``: see :mod:`rail_env.profiles.formats`. Raises
+    detected from the shape), ``mirror``, ``units`` ("auto": mm, or metres if the extent says so):
+    see :mod:`rail_env.profiles.formats`. Raises
     ValueError naming the file if it has no numeric data, too few points, non-finite values, or
     a profile that folds back on itself.
     """
-    return Profile.from_file(path, kind=kind, flip_z=flip_z, mirror=mirror, name=name)
+    return Profile.from_file(path, kind=kind, flip_z=flip_z, mirror=mirror, name=name, units=units)
 
 
 def write_profile(profile: Profile, path, *, fmt: str | None = None) -> Path:

@@ -113,14 +113,15 @@ class Profile:
         return cls(y=y, z=z, name=name, kind=kind)
 
     @classmethod
-    def from_file(cls, path, *, kind: str | None = None, flip_z: bool | None = False,
-                  mirror: bool = False, name: str | None = None) -> "Profile":
+    def from_file(cls, path, *, kind: str | None = None, flip_z: bool | None = None,
+                  mirror: bool = False, name: str | None = None, units: str = "auto") -> "Profile":
         """Read a profile file (SIMPACK .prr/.prw, MiniProf .ban/.whl, two-column text in mm).
 
-        See :mod:`rail_env.profiles.formats` for the formats and coordinate conventions
-        (``flip_z=None`` detects an upside-down file from its shape).
+        See :mod:`rail_env.profiles.formats` for the formats and coordinate conventions:
+        ``flip_z=None`` (default) detects an upside-down file from its shape, ``units="auto"``
+        a file written in metres from its extent (``"mm"``, ``"m"`` to say).
         """
-        y, z, kind = formats.read_points(path, kind=kind, flip_z=flip_z, mirror=mirror)
+        y, z, kind = formats.read_points(path, kind=kind, flip_z=flip_z, mirror=mirror, units=units)
         try:
             return cls.from_points(y, z, name=name if name is not None else Path(path).stem, kind=kind)
         except ValueError as err:

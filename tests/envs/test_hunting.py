@@ -103,6 +103,23 @@ def test_non_finite_action_raises(double_plant, bad):
         env.step(np.array([0.0, bad, 0.0, 0.0]))
 
 
+@pytest.mark.parametrize("bad,match", [(None, "action: expected an array of numbers, got None"),
+                                       ("abcd", "action: expected an array of numbers, got str")])
+def test_missing_or_non_numeric_action_says_so(double_plant, bad, match):
+    """Not "NaN or inf" for an action that is not numbers at all (issue #21)."""
+    env = HuntingEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=match):
+        env.step(bad)
+
+
+def test_reset_options_must_be_a_dict(double_plant):
+    """A string is not a set of unknown keys (issue #21)."""
+    env = HuntingEnv()
+    with pytest.raises(TypeError, match="options: expected a dict"):
+        env.reset(seed=0, options="speed_kmh")
+
+
 @pytest.mark.parametrize("kwargs, match", [
     ({"speed_kmh": -5}, r"speed_kmh: must lie in \(0.0, 600.0\]"),
     ({"contact": "exact"}, r"contact: must be one of \['detailed', 'fast'\]"),

@@ -84,3 +84,5 @@ def test_vector_seeding_and_action_checks(double_plant):
         a.step(np.full((5, 4), np.nan))
     with pytest.raises(ValueError, match="num_envs"):
         HuntingVectorEnv(0)
+    with pytest.raises(ValueError, match="num_envs"):
+        HuntingVectorEnv(True)  # a bool is not a count (issue #21)

@@ -140,5 +140,7 @@ def test_one_frozen_config_holds_the_defaults():
     assert HuntingConfig().mu == DEFAULTS.mu == m.parameters.friction_coefficient
     with pytest.raises(ValueError, match="detailed_tol"):
         Defaults(detailed_tol=0.5)
+    with pytest.raises(ValueError, match="dt: .*stability limit"):
+        build_model(geometry="synthetic", dt=2e-3)  # accepted before, and diverged (issue #21)
     with pytest.raises(ValueError, match="config"):
         build_model(geometry="synthetic", config={"dt": 1e-3})

@@ -104,3 +104,28 @@ def test_binary_file_is_rejected(tmp_path):
     path.write_bytes(b"MP\x00\x01\x02" * 20)
     with pytest.raises(ValueError, match="binary"):
         read_profile(path)
+
+
+def test_from_file_detects_orientation_and_metres(tmp_path):
+    """`Profile.from_file` detects a z-down file as `read_profile` does, and a file written in
+    metres from its extent (a UIC60 head spans ~72 mm, read as mm a metre file spans 0.07 mm):
+    "auto" converts with a warning, "mm" raises naming the file, "m" reads it silently
+    (issue #21)."""
+    import warnings
+
+    rail = uic60()
+    down = tmp_path / "down.txt"
+    np.savetxt(down, np.c_[rail.y * 1e3, -rail.z * 1e3])
+    np.testing.assert_allclose(Profile.from_file(down).z, rail.z, atol=1e-9)
+    metres = tmp_path / "metres.txt"
+    np.savetxt(metres, np.c_[rail.y, rail.z])
+    with pytest.warns(UserWarning, match="written in metres"):
+        p = Profile.from_file(metres)
+    np.testing.assert_allclose(p.y, rail.y, atol=1e-12)
+    with pytest.raises(ValueError, match=r"metres\.txt.*units='m'"):
+        Profile.from_file(metres, units="mm")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        np.testing.assert_allclose(read_profile(metres, units="m").y, rail.y, atol=1e-12)
+    with pytest.raises(ValueError, match="units"):
+        read_profile(metres, units="inch")
