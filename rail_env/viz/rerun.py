@@ -27,7 +27,11 @@ interrupted run never leaves a half-written ``.rrd`` under the final name. Needs
 
 from __future__ import annotations
 
+import atexit
+import itertools
 import os
+import time
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -116,11 +120,28 @@ def default_blueprint(fields: tuple[str, ...] = ("wheelset0/right",)):
     return rrb.Blueprint(rrb.Horizontal(left, series, column_shares=[3, 2]), collapse_panels=True)
 
 
+#: seconds of wall time between flushes of a file recording to disk
+FLUSH_EVERY = 2.0
+_OPEN: "weakref.WeakSet[Recorder]" = weakref.WeakSet()
+_SERIAL = itertools.count()
+
+
+@atexit.register
+def _close_all() -> None:
+    """A script that ends without ``close()`` still gets its recordings (interpreter exit)."""
+    for r in list(_OPEN):
+        r.close()
+
+
 class Recorder:
     """A rerun recording of the coach: static scene at construction, then ``log_*`` per step.
 
-    Exactly one target: ``path`` (an ``.rrd`` file, written atomically on ``close``), ``spawn=True``
-    (start a viewer) or ``url`` (a running viewer, ``rerun+http://host:port/proxy``).
+    Exactly one target: ``path`` (an ``.rrd`` file), ``spawn=True`` (start a viewer) or ``url`` (a
+    running viewer, ``rerun+http://host:port/proxy``). A file recording is written to
+    ``<name>.<pid>-<k>.partial.rrd`` beside ``path``, flushed every FLUSH_EVERY seconds of wall
+    time, and renamed to ``path`` on ``close()`` — called at interpreter exit if the script does
+    not, and by ``with Recorder(...) as rec:``. A killed run leaves that partial file, readable up
+    to its last flush; two recorders never share one.
     """
 
     def __init__(self, path: str | os.PathLike | None = None, *, spawn: bool = False,
@@ -135,13 +156,15 @@ class Recorder:
         self.path = Path(path) if path is not None else None
         if self.path is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._tmp = self.path.with_name(f".{self.path.stem}.{os.getpid()}.tmp.rrd")
+            self._tmp = self.path.with_name(f"{self.path.stem}.{os.getpid()}-{next(_SERIAL)}.partial.rrd")
             self.rec.save(self._tmp, default_blueprint=blueprint)
         elif spawn:
             self.rec.spawn(default_blueprint=blueprint)
         else:
             self.rec.connect_grpc(url, default_blueprint=blueprint)
         self._closed = False
+        self._flushed = time.monotonic()
+        _OPEN.add(self)
         self.log_scene()
 
     # -- static ----------------------------------------------------------------------------------
@@ -164,7 +187,11 @@ class Recorder:
 
     # -- per step --------------------------------------------------------------------------------
     def set_time(self, t: float, step: int | None = None) -> None:
-        """Set the ``sim_time`` [s] (and the ``step`` sequence) of what is logged next."""
+        """Set the ``sim_time`` [s] (and the ``step`` sequence) of what is logged next; a file
+        recording is flushed here every FLUSH_EVERY seconds."""
+        if self.path is not None and time.monotonic() - self._flushed > FLUSH_EVERY:
+            self.rec.flush()
+            self._flushed = time.monotonic()
         self.rec.set_time("sim_time", duration=float(t))
         if step is not None:
             self.rec.set_time("step", sequence=int(step))
@@ -230,6 +257,7 @@ class Recorder:
         if self._closed:
             return
         self._closed = True
+        _OPEN.discard(self)
         self.rec.flush()
         self.rec.disconnect()
         if self.path is not None:
