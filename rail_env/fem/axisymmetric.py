@@ -32,7 +32,8 @@ from scipy.sparse.linalg import eigsh
 from rail_env._validation import finite_array, in_range, positive
 from rail_env.fem.elements import gauss_triangle, shape_tables
 from rail_env.fem.mesh import Mesh, mesh_polygon
-from rail_env.fem.modal import ModalBasis, cache_key, cache_path
+from rail_env import _cache
+from rail_env.fem.modal import ModalBasis
 
 #: dof index of the components within a node (paper order of eq. 7)
 T, V, R = 0, 1, 2
@@ -409,18 +410,13 @@ def axisymmetric_modes(outline, *, E: float, nu: float, rho: float, max_frequenc
     am = np.zeros((0, 2)) if axis_masses is None else finite_array("axis_masses", axis_masses, ndim=2)
     if am.shape[1] != 2 or np.any(am[:, 1] < 0):
         raise ValueError(f"axis_masses: expected rows (y [m], mass [kg] >= 0), got {am!r}")
-    key = cache_key(pts, E=E, nu=nu, rho=rho, max_frequency=fmax, harmonics=ks, element_size=h,
-                    axis_masses=am.tolist())
-    path = cache_path(key)
-    if cache and path.exists():
-        try:
-            return ModalBasis.load(path)
-        except Exception:  # a corrupt or outdated file: rebuild it
-            pass
-    basis = _build(pts, E, nu, rho, fmax, ks, h, am)
-    if cache:
-        basis.save(path)
-    return basis
+    if not cache:
+        return _build(pts, E, nu, rho, fmax, ks, h, am)
+    parts = {"outline": pts, "E": E, "nu": nu, "rho": rho, "max_frequency": fmax, "harmonics": list(ks),
+             "element_size": h, "axis_masses": am}
+    arrays = _cache.load_or_build("axisymmetric", parts, lambda: _build(pts, E, nu, rho, fmax, ks, h, am).arrays(),
+                                  sources=("fem",))
+    return ModalBasis.from_arrays(arrays)
 
 
 def _axis_nodes(mesh: Mesh, am: np.ndarray) -> np.ndarray:

@@ -14,25 +14,21 @@ torsional modes (V_k = R_k = 0). Shapes are mass-normalised over the full 3-D bo
 ∫ ρ w_i·w_j dV = δ_ij, so they carry the unit 1/sqrt(kg) and the modal coordinates q the unit
 m·sqrt(kg).
 
-The cache is a directory (``$RAIL_ENV_CACHE`` or ``~/.cache/rail_env``) of ``.npz`` files named by
-a hash of everything the basis depends on; files are written atomically.
+Bases are cached on disk by `rail_env._cache` (``$RAIL_ENV_CACHE`` or ``~/.cache/rail_env``):
+keyed by a hash of everything the basis depends on, the fem code included, written atomically,
+verified on load and rebuilt with a warning when corrupt.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
-import os
-import tempfile
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-#: bump when the content or meaning of a cached basis changes
-CACHE_VERSION = 1
+from rail_env import _cache
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,31 +122,27 @@ class ModalBasis:
             })
         return rows
 
-    # --- cache -------------------------------------------------------------------------------
+    # --- files -------------------------------------------------------------------------------
+    def arrays(self) -> dict:
+        """The basis as named arrays (what `save` writes and the cache holds)."""
+        return {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_arrays(cls, arrays: dict) -> "ModalBasis":
+        kw = {}
+        for f in dataclasses.fields(cls):
+            a = arrays[f.name]
+            kw[f.name] = a.item() if a.ndim == 0 else a
+        return cls(**kw)
+
     def save(self, path) -> Path:
-        """Write the basis to ``path`` (.npz) atomically (temp file + os.replace)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        data = {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp.npz")
-        os.close(fd)
-        try:
-            np.savez(tmp, **data)
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        return path
+        """Write the basis to ``path`` (.npz) atomically, with a checksum (`rail_env._cache`)."""
+        return _cache.save(Path(path), self.arrays())
 
     @classmethod
     def load(cls, path) -> "ModalBasis":
-        """Read a basis written by :meth:`save`."""
-        with np.load(path) as z:
-            kw = {}
-            for f in dataclasses.fields(cls):
-                a = z[f.name]
-                kw[f.name] = a.item() if a.ndim == 0 else a
-        return cls(**kw)
+        """Read a basis written by :meth:`save` (verified; no pickle)."""
+        return cls.from_arrays(_cache._load(Path(path)))
 
 
 def _node_weights(basis: ModalBasis) -> np.ndarray:
@@ -190,18 +182,5 @@ def mode_type(basis: ModalBasis, j: int) -> str:
 
 
 def cache_dir() -> Path:
-    """The cache directory: ``$RAIL_ENV_CACHE`` or ``~/.cache/rail_env``."""
-    env = os.environ.get("RAIL_ENV_CACHE")
-    return Path(env) if env else Path.home() / ".cache" / "rail_env"
-
-
-def cache_key(outline: np.ndarray, **params) -> str:
-    """A hash of the outline bytes and the parameters (material, frequency limit, mesh size, …)."""
-    h = hashlib.sha256()
-    h.update(np.ascontiguousarray(outline, dtype=np.float64).tobytes())
-    h.update(json.dumps({"version": CACHE_VERSION, **params}, sort_keys=True, default=str).encode())
-    return h.hexdigest()[:24]
-
-
-def cache_path(key: str, prefix: str = "axisymmetric") -> Path:
-    return cache_dir() / f"{prefix}-{key}.npz"
+    """The cache directory (`rail_env._cache.cache_dir`)."""
+    return _cache.cache_dir()

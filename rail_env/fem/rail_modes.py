@@ -186,46 +186,6 @@ def _ritz_basis(section: RailSection, kappas, f_limit: float):
     return B @ (X[:, keep] / np.sqrt(lam[keep])), np.array(lowest)
 
 
-#: bump when the content or meaning of a cached ring basis changes
-CACHE_VERSION = 1
-
-
-def _cache_file(section: RailSection, **params):
-    from rail_env.fem.modal import cache_dir, cache_key
-
-    mesh = np.concatenate([section.mesh.nodes.ravel(), section.mesh.elements.ravel().astype(float)])
-    key = cache_key(mesh, kind="rail_modes", rail_version=CACHE_VERSION, E=section.E, nu=section.nu,
-                    rho=section.rho, **params)
-    return cache_dir() / f"rail_modes-{key}.npz"
-
-
-def _load(path, section: RailSection, l_r: float, f_max: float):
-    t0 = time.perf_counter()
-    with np.load(path) as z:
-        arrays = {k: z[k] for k in ("wave_c", "wave_frequencies", "wave_shapes", "wave", "beta")}
-    if arrays["wave_shapes"].shape[1] != section.mesh.n_nodes:
-        return None
-    return RailModes(section=section, ring_length=l_r, max_frequency=f_max,
-                     build_time=time.perf_counter() - t0, **arrays)
-
-
-def _save(path, modes: RailModes) -> None:
-    """Write the basis atomically (temp file in the same directory, then os.replace)."""
-    import os
-    import tempfile
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
-    os.close(fd)
-    try:
-        np.savez(tmp, wave_c=modes.wave_c, wave_frequencies=modes.wave_frequencies,
-                 wave_shapes=modes.wave_shapes, wave=modes.wave, beta=modes.beta)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def rail_modes(section: RailSection, *, ring_length: float = RING_LENGTH,
                max_frequency: float = 3000.0, max_c: int | None = None,
                sample_step: int = 16, cache: bool = False) -> RailModes:
@@ -247,14 +207,20 @@ def rail_modes(section: RailSection, *, ring_length: float = RING_LENGTH,
     c_cap = 100_000 if max_c is None else int(in_range("max_c", max_c, 0, 100_000))
     step = int(in_range("sample_step", sample_step, 1, 1000))
     if cache:
-        path = _cache_file(section, ring_length=l_r, max_frequency=f_max, max_c=max_c, sample_step=step)
-        if path.exists():
-            found = _load(path, section, l_r, f_max)
-            if found is not None:
-                return found
-        modes = rail_modes(section, ring_length=l_r, max_frequency=f_max, max_c=max_c, sample_step=step)
-        _save(path, modes)
-        return modes
+        from rail_env import _cache
+
+        t0 = time.perf_counter()
+        names = ("wave_c", "wave_frequencies", "wave_shapes", "wave", "beta")
+
+        def build():
+            m = rail_modes(section, ring_length=l_r, max_frequency=f_max, max_c=max_c, sample_step=step)
+            return {k: getattr(m, k) for k in names}
+
+        parts = {"nodes": section.mesh.nodes, "elements": section.mesh.elements, "E": section.E, "nu": section.nu,
+                 "rho": section.rho, "ring_length": l_r, "max_frequency": f_max, "max_c": max_c, "sample_step": step}
+        arrays = _cache.load_or_build("rail_modes", parts, build, sources=("fem",))
+        return RailModes(section=section, ring_length=l_r, max_frequency=f_max,
+                         build_time=time.perf_counter() - t0, **{k: arrays[k] for k in names})
     t0 = time.perf_counter()
     n_dof = 3 * section.mesh.n_nodes
     dk = 2 * np.pi / l_r

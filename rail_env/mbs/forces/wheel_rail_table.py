@@ -47,10 +47,33 @@ N_FAST_FIELDS = N_FIELDS + 17
 MIN_CURVATURE_RATIO = 0.05
 
 
+#: the package code the default table and its calibration are computed by (their cache key)
+TABLE_SOURCES = ("contact", "profiles", "constants.py", "mbs/forces/wheel_rail_table.py",
+                 "mbs/forces/_calibration.py")
+
+
+def _track_parts(track) -> dict:
+    """What a Track's tables depend on, for the cache key."""
+    return {"wheel_y": track.wheel.y, "wheel_z": track.wheel.z, "rail_y": track.rail.y, "rail_z": track.rail.z,
+            "gauge": track.gauge, "inclination": track.inclination, "fbd": track.flange_back_distance,
+            "r0": track.nominal_radius, "gauge_depth": track.gauge_depth, "spacing": track.sample_spacing}
+
+
 @functools.lru_cache(maxsize=4)
 def _default_branch_table() -> BranchTable:
-    # constant (zero) roll: every branch exists along the whole u range (see forces.wheel_rail)
-    return branch_table(roll=0.0)
+    # constant (zero) roll: every branch exists along the whole u range (see forces.wheel_rail);
+    # S1002/UIC60 takes seconds to tabulate, so it is kept in the on-disk cache (rail_env._cache)
+    from rail_env import _cache
+    from rail_env.contact.geometry import Track
+
+    track = Track()
+
+    def build():
+        t = branch_table(track=track, roll=0.0)
+        return {"data": t.data, "u0": t.u0, "du": t.du}
+
+    a = _cache.load_or_build("branch_table", {**_track_parts(track), "roll": 0.0}, build, sources=TABLE_SOURCES)
+    return BranchTable(track=track, data=a["data"], u0=float(a["u0"]), du=float(a["du"]), roll_mode="constant")
 
 
 def fast_table(geometry: BranchTable | None, material: Material, wheel_radius: float, calibrated: bool = True,
@@ -68,6 +91,16 @@ def fast_table(geometry: BranchTable | None, material: Material, wheel_radius: f
 
 @functools.lru_cache(maxsize=4)
 def _calibrated(geo: BranchTable, material: Material, merge: float) -> np.ndarray:
+    """The calibrated fast table (on-disk cache: the calibration solves take a second or more)."""
+    from rail_env import _cache
+
+    parts = {**_track_parts(geo.track), "data": geo.data, "u0": geo.u0, "du": geo.du, "E": material.E,
+             "nu": material.nu, "merge": merge}
+    return _cache.load_or_build("fast_table", parts, lambda: {"table": _calibrate(geo, material, merge)},
+                                sources=TABLE_SOURCES)["table"]
+
+
+def _calibrate(geo: BranchTable, material: Material, merge: float) -> np.ndarray:
     from rail_env.mbs.forces._calibration import calibrate
 
     out = _extend(geo, material.E_star, material.nu)
