@@ -42,4 +42,13 @@ def _register() -> None:
     register_envs()
 
 
+def _heal_kernel_cache() -> None:
+    """Cached kernels compiled from older sources are removed before any is loaded
+    (`rail_env._numba_cache`)."""
+    from rail_env._numba_cache import heal
+
+    heal()
+
+
+_heal_kernel_cache()
 _register()

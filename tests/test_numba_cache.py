@@ -1,0 +1,51 @@
+"""The numba cache of the package's kernels follows their source (`rail_env._numba_cache`,
+issue #21): a change to any kernel module clears every cached kernel, since numba alone would
+keep a caller compiled against an old callee of another module."""
+
+from __future__ import annotations
+
+from rail_env import _numba_cache as N
+
+
+def _tree(tmp_path):
+    pkg = tmp_path / "pkg"
+    (pkg / "sub" / "__pycache__").mkdir(parents=True)
+    (pkg / "a.py").write_text("from numba import njit\n@njit(cache=True)\ndef f(x):\n    return x\n")
+    (pkg / "sub" / "b.py").write_text("from numba import njit\n")
+    (pkg / "plain.py").write_text("x = 1\n")
+    return pkg
+
+
+def _cached(pkg, names=("a.f-3.py311.nbi", "a.f-3.py311.1.nbc")):
+    for n in names:
+        (pkg / "sub" / "__pycache__" / n).write_bytes(b"x")
+
+
+def test_a_changed_kernel_module_clears_every_cached_kernel(tmp_path):
+    pkg = _tree(tmp_path)
+    _cached(pkg)
+    assert N.heal(pkg, [pkg])  # no stamp yet: cleared, stamped
+    assert not list(pkg.rglob("*.nbi")) and not list(pkg.rglob("*.nbc"))
+    _cached(pkg)
+    assert not N.heal(pkg, [pkg])  # same source: the cache is kept
+    assert len(list(pkg.rglob("*.nb*"))) == 2
+    (pkg / "plain.py").write_text("x = 2\n")  # not a kernel module: kept
+    assert not N.heal(pkg, [pkg])
+    (pkg / "sub" / "b.py").write_text("from numba import njit  # changed\n")
+    assert N.heal(pkg, [pkg]) and not list(pkg.rglob("*.nb*"))
+
+
+def test_a_separate_numba_cache_dir_is_cleared_too(tmp_path):
+    pkg = _tree(tmp_path)
+    other = tmp_path / "numba_cache"
+    (other / "deep").mkdir(parents=True)
+    (other / "deep" / "k.nbi").write_bytes(b"x")
+    assert N.heal(pkg, [pkg, other]) and not list(other.rglob("*.nbi"))
+    assert (other / N.STAMP).exists()
+
+
+def test_the_package_is_stamped_with_its_current_source():
+    import rail_env  # noqa: F401  (heals on import)
+
+    stamp = N.PACKAGE / "__pycache__" / N.STAMP
+    assert stamp.read_text().strip() == N.kernel_source_hash()
