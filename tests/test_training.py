@@ -10,6 +10,7 @@ passive coach hunts with flange contact at 410 km/h, the yaw-damped one settles 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,8 @@ pytest.importorskip("stable_baselines3")
 
 from rail_env.cli import main  # noqa: E402
 from rail_env import training as T  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_flange_threshold_is_the_contact_jump_of_the_table():
@@ -53,10 +56,10 @@ def test_tiny_training_end_to_end(tmp_path, capsys):
             "--n-eval-episodes", "2", "--checkpoint-freq", "512", "--no-progress-bar",
             "--verbose", "0", "--out", str(out), "--env", "max_episode_steps=100"]
     assert main(args) == 0
-    for name in ("final_model.zip", "final_model_vecnormalize.pkl", "best_model.zip",
-                 "best_model_vecnormalize.pkl", "progress.csv", "config.json",
+    for name in ("final_model.zip", "final_model_vecnormalize.npz", "best_model.zip",
+                 "best_model_vecnormalize.npz", "progress.csv", "config.json",
                  "eval/evaluations.npz", "checkpoints/ppo_512_steps.zip",
-                 "checkpoints/ppo_512_steps_vecnormalize.pkl"):
+                 "checkpoints/ppo_512_steps_vecnormalize.npz"):
         assert (out / name).exists(), name
     assert not list(out.glob(".*")), "temporary files left behind"
     ev = np.load(out / "eval" / "evaluations.npz")
@@ -124,3 +127,41 @@ def test_guard_restarts_the_batch_after_a_step_error(monkeypatch):
     assert all(i["TimeLimit.truncated"] for i in infos)
     assert infos[0]["episode"]["l"] == 2  # VecMonitor closed the episodes
     assert obs.shape == first.shape and guard.errors >= 1
+
+
+def test_normalization_statistics_round_trip_without_pickle(tmp_path):
+    """Issue #21: the VecNormalize statistics are arrays in an .npz (no pickle): saved from a
+    VecNormalize, they normalise exactly as it does and restore into a new one; a legacy pickle
+    beside a model is refused, not loaded."""
+    import pickle
+
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from rail_env.training import normalization as N
+    from rail_env.training.controllers import SB3Policy
+
+    import gymnasium as gym
+
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make("CartPole-v1")]), gamma=0.97)
+    venv.obs_rms.mean = np.array([0.1, -0.2, 0.3, 0.0])
+    venv.obs_rms.var = np.array([1.5, 0.2, 4.0, 0.01])
+    venv.obs_rms.count = 123.0
+    path = N.save(venv, tmp_path / "m_vecnormalize.npz")
+    stats = N.load(path)
+    obs = np.random.default_rng(1).normal(size=(7, 4)) * 5
+    np.testing.assert_array_equal(N.normalize_obs(stats, obs), venv.normalize_obs(obs))
+    again = N.restore(stats, DummyVecEnv([lambda: gym.make("CartPole-v1")]))
+    np.testing.assert_array_equal(again.normalize_obs(obs), venv.normalize_obs(obs))
+    assert again.gamma == 0.97 and again.obs_rms.count == 123.0
+    with pytest.raises(ValueError, match="trust=True"):
+        N.convert_pickle(tmp_path / "x.pkl")
+    # a model whose statistics are only a pickle: refused with the way out
+    from rail_env.training.files import norm_path_of
+
+    model = ROOT / "training" / "results" / "ppo_hunting.zip"
+    local = tmp_path / "ppo_hunting.zip"
+    local.write_bytes(model.read_bytes())
+    with open(str(norm_path_of(local)).replace(".npz", ".pkl"), "wb") as fh:
+        pickle.dump({"not": "loaded"}, fh)
+    with pytest.raises(ValueError, match="pickle are not loaded"):
+        SB3Policy(local)

@@ -14,6 +14,6 @@ from rail_env.training import (  # noqa: F401  (re-exported for the scripts)
 def main(algo: str, argv=None, defaults: dict | None = None) -> int:
     config = parse_config(argv, algo=algo, defaults=defaults)
     train(config)
-    print(f"saved {config.out / 'final_model.zip'} (+ _vecnormalize.pkl), best_model.zip, "
+    print(f"saved {config.out / 'final_model.zip'} (+ _vecnormalize.npz), best_model.zip, "
           f"progress.csv, eval/evaluations.npz")
     return 0

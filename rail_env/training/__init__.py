@@ -11,7 +11,7 @@ statistics are written atomically (temp file + rename): an interrupted run never
 checkpoint.
 
 Output directory ``out``: ``config.json``, ``progress.csv`` (SB3 logger), ``eval/evaluations.npz``
-(EvalCallback), ``best_model.zip`` + ``best_model_vecnormalize.pkl``, ``final_model.*``,
+(EvalCallback), ``best_model.zip`` + ``best_model_vecnormalize.npz``, ``final_model.*``,
 ``checkpoints/<algo>_<steps>_steps.*``.
 
 One concept per module, every public name re-exported here (imported lazily):

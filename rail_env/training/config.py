@@ -37,7 +37,7 @@ class TrainConfig:
     checkpoint_freq: int = 50_000  #: checkpoint every this many total env steps
     progress_bar: bool = True  #: tqdm/rich progress bar
     max_minutes: float = 0.0  #: stop learning after this wall time [min] (0: no limit)
-    resume: Path | None = None  #: checkpoint (.zip; its ``_vecnormalize.pkl`` beside it) to continue
+    resume: Path | None = None  #: checkpoint (.zip; its ``_vecnormalize.npz`` beside it) to continue
     learning_rate: float = 3e-4
     gamma: float = 0.99  #: discount per control step (0.99 at 100 Hz: a 1 s horizon)
     n_steps: int = 128  #: PPO rollout length per env

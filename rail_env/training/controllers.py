@@ -96,7 +96,7 @@ class SB3Policy(Controller):
     """A saved SB3 model (``.zip``) and its VecNormalize statistics, acting deterministically."""
 
     def __init__(self, model_path: Path, name: str = "policy", env_overrides: dict | None = None):
-        import pickle
+        from rail_env.training import normalization
 
         model_path = Path(model_path)
         if not model_path.exists():
@@ -104,13 +104,16 @@ class SB3Policy(Controller):
         algo = "sac" if _zip_class(model_path) == "SAC" else "ppo"
         self.model = _algo_class(algo).load(str(model_path), device="cpu")
         norm = norm_path_of(model_path)
-        self.norm = None
-        if norm.exists():
-            with open(norm, "rb") as fh:
-                self.norm = pickle.load(fh)  # VecNormalize without its venv (SB3's own format)
+        self.norm = normalization.load(norm) if norm.exists() else None  # arrays, never a pickle
+        legacy = Path(str(norm).removesuffix(".npz") + ".pkl")
+        if self.norm is None and legacy.exists():
+            raise ValueError(f"{legacy}: VecNormalize statistics as a pickle are not loaded (a pickle can run code); "
+                             f"convert a file you trust with rail_env.training.normalization.convert_pickle")
         self.name, self.env_overrides = name, dict(env_overrides or {})
 
     def act(self, obs):
+        from rail_env.training.normalization import normalize_obs
+
         if self.norm is not None:
-            obs = self.norm.normalize_obs(obs)
+            obs = normalize_obs(self.norm, obs)
         return self.model.predict(obs, deterministic=True)[0]

@@ -55,8 +55,9 @@ def _publish(tmp: str, path: Path) -> None:
 
 
 def norm_path_of(model_path: Path) -> Path:
-    """The VecNormalize statistics saved beside a model: ``X.zip`` → ``X_vecnormalize.pkl``."""
-    return Path(str(model_path).removesuffix(".zip") + "_vecnormalize.pkl")
+    """The VecNormalize statistics saved beside a model: ``X.zip`` → ``X_vecnormalize.npz``
+    (arrays, no pickle: `normalization`)."""
+    return Path(str(model_path).removesuffix(".zip") + "_vecnormalize.npz")
 
 
 def save_run(model, out: Path, name: str) -> tuple[Path, Path]:
@@ -65,7 +66,9 @@ def save_run(model, out: Path, name: str) -> tuple[Path, Path]:
     atomic_save(model, model_path)
     venv = model.get_vec_normalize_env()
     if venv is not None:
-        atomic_save(venv, norm_path_of(model_path))
+        from rail_env.training import normalization
+
+        normalization.save(venv, norm_path_of(model_path))
     return model_path, norm_path_of(model_path)
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from rail_env.training.callbacks import _callbacks
 from rail_env.training.config import EVAL_SEED_OFFSET, TrainConfig
+from rail_env.training import normalization
 from rail_env.training.files import atomic_write_text, norm_path_of, save_run
 from rail_env.training.models import _algo_class, make_model
 from rail_env.training.vec_env import make_vec_env
@@ -42,7 +43,7 @@ def train(config: TrainConfig):
         if not resume.exists():
             raise FileNotFoundError(f"resume: no checkpoint {resume}")
         norm = norm_path_of(resume)
-        train_env = (VecNormalize.load(str(norm), train_env) if norm.exists()
+        train_env = (normalization.restore(normalization.load(norm), train_env) if norm.exists()
                      else VecNormalize(train_env, gamma=config.gamma, norm_reward=config.norm_reward))
         model = _algo_class(config.algo).load(str(resume), env=train_env, device="cpu")
         fresh = False
