@@ -76,15 +76,22 @@ def shared_masters(grid: float, material, n_axis: int = G.N_AXIS):
 
 
 @njit(cache=True)
-def tables(M, built, lx, ly, dx, dy, nu, Gm, nx, ny):
-    """(4, 2nx − 1, 2ny − 1) influence tables (A_n, A_xx, A_yy, A_xy) of an (nx, ny) grid at
-    levels (lx, ly) of the base element dx × dy, cut from the master (filled if not built)."""
+def _master_cut(M, built, lx, ly, dx, dy, nu, Gm, nx, ny):
+    """The (4, 2nx − 1, 2ny − 1) view of the master tables at levels (lx, ly) for an (nx, ny)
+    grid, the master filled first if it is not built."""
     n = (M.shape[3] + 1) // 2
     if not built[lx, ly]:
         table_kernel(n, n, dx / 2.0 ** lx, dy / 2.0 ** ly, nu, Gm, M[lx, ly])
         built[lx, ly] = True
+    return M[lx, ly, :, n - nx:n + nx - 1, n - ny:n + ny - 1]
+
+
+@njit(cache=True)
+def tables(M, built, lx, ly, dx, dy, nu, Gm, nx, ny):
+    """(4, 2nx − 1, 2ny − 1) influence tables (A_n, A_xx, A_yy, A_xy) of an (nx, ny) grid at
+    levels (lx, ly) of the base element dx × dy, cut from the master (filled if not built)."""
     out = np.empty((4, 2 * nx - 1, 2 * ny - 1))
-    out[:, :, :] = M[lx, ly, :, n - nx:n + nx - 1, n - ny:n + ny - 1]
+    out[:, :, :] = _master_cut(M, built, lx, ly, dx, dy, nu, Gm, nx, ny)
     return out
 
 
@@ -124,12 +131,8 @@ def solve_normal_patch(T, gap, p, approach, force, warm, tol, max_iter):
 @njit(cache=True)
 def patch_tables(M, built, lx, ly, dx, dy, nu, Gm, nx, ny, hx, hy):
     """`tables` plus a fifth slot holding (hx, hy) in [4, 0, 0:2] (so a patch carries its grid)."""
-    n = (M.shape[3] + 1) // 2
-    if not built[lx, ly]:
-        table_kernel(n, n, dx / 2.0 ** lx, dy / 2.0 ** ly, nu, Gm, M[lx, ly])
-        built[lx, ly] = True
     out = np.empty((5, 2 * nx - 1, 2 * ny - 1))
-    out[:4] = M[lx, ly, :, n - nx:n + nx - 1, n - ny:n + ny - 1]  # (one copy, not tables' two)
+    out[:4] = _master_cut(M, built, lx, ly, dx, dy, nu, Gm, nx, ny)  # (one copy, not tables' two)
     out[4, 0, 0] = hx
     out[4, 0, 1] = hy
     return out
