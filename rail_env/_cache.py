@@ -48,6 +48,13 @@ def source_hash(*subpaths: str) -> str:
     return _SOURCE_HASHES[key]
 
 
+def _hash_array(h, name: str, a) -> None:
+    """Feed a named array (its dtype, shape and bytes) into the hash ``h``."""
+    a = np.ascontiguousarray(a)
+    h.update(f"{name}:{a.dtype.str}:{a.shape}".encode())
+    h.update(a.tobytes())
+
+
 def content_key(parts: dict) -> str:
     """A hash of ``parts`` (str → number, string, bool, None, sequence or ndarray)."""
     h = hashlib.sha256()
@@ -55,9 +62,7 @@ def content_key(parts: dict) -> str:
     for name in sorted(parts):
         value = parts[name]
         if isinstance(value, np.ndarray):
-            a = np.ascontiguousarray(value)
-            h.update(f"{name}:{a.dtype.str}:{a.shape}".encode())
-            h.update(a.tobytes())
+            _hash_array(h, name, value)
         else:
             plain[name] = value
     h.update(json.dumps(plain, sort_keys=True, default=repr).encode())
@@ -67,9 +72,7 @@ def content_key(parts: dict) -> str:
 def _checksum(arrays: dict) -> np.ndarray:
     h = hashlib.sha256()
     for name in sorted(arrays):
-        a = np.ascontiguousarray(arrays[name])
-        h.update(f"{name}:{a.dtype.str}:{a.shape}".encode())
-        h.update(a.tobytes())
+        _hash_array(h, name, arrays[name])
     return np.frombuffer(h.digest(), dtype=np.uint8).copy()
 
 

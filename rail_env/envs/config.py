@@ -5,12 +5,11 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from rail_env.mbs.config import DEFAULTS
+from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS
 from rail_env._validation import choice, in_range, non_negative, positive
 from rail_env.envs.task import ACTION_MODES, RewardWeights
 from rail_env.units import to_si
 
-CONTACT_MODELS = ("fast", "detailed")
 OBSERVATIONS = ("sensors", "full")
 
 

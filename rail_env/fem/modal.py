@@ -179,8 +179,3 @@ def mode_type(basis: ModalBasis, j: int) -> str:
             return "axle bending"
         return "bending, wheels tilting (k=1)" if axial else "wheel in-plane (k=1)"
     return f"wheel axial, {k} nodal diameters" if axial else f"wheel in-plane, {k} nodal diameters"
-
-
-def cache_dir() -> Path:
-    """The cache directory (`rail_env._cache.cache_dir`)."""
-    return _cache.cache_dir()

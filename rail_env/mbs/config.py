@@ -18,6 +18,8 @@ from rail_env.constants import FRICTION_COEFFICIENT
 from rail_env.contact.element import DEFAULT_GRID
 
 
+#: the wheel–rail contact models
+CONTACT_MODELS = ("fast", "detailed")
 #: the integrator steps allowed [s]: RK4's stability limit on the contact modes (`integrators`)
 MIN_DT, MAX_DT = 1e-6, 1e-3
 
@@ -52,7 +54,7 @@ class Defaults:
                                  "explicit RK4 step is outside the stability limit of the wheel–rail contact "
                                  "modes (rail_env.mbs.integrators: 2 ms diverges)")
         v.in_range("mu", self.mu, 0.0, 2.0, low_open=True)
-        v.choice("contact", self.contact, ("fast", "detailed"))
+        v.choice("contact", self.contact, CONTACT_MODELS)
         v.non_negative("merge_distance", self.merge_distance)
         v.in_range("detailed_interval", self.detailed_interval, 0.0, 0.1)
         v.in_range("detailed_grid", self.detailed_grid, 1e-4, 5e-3)
@@ -62,4 +64,4 @@ class Defaults:
 
 DEFAULTS = Defaults()
 
-__all__ = ["Defaults", "DEFAULTS", "MIN_DT", "MAX_DT"]
+__all__ = ["Defaults", "DEFAULTS", "CONTACT_MODELS", "MIN_DT", "MAX_DT"]

@@ -22,7 +22,7 @@ from rail_env.contact.fastsim import grid_constants
 from rail_env.contact.material import Material
 from rail_env.mbs import vehicle as _vehicle
 from rail_env.mbs.bodies import BOLSTER, DOF_NAMES, GROUND, RIGID6, TRACK3, WHEELSET
-from rail_env.mbs.config import DEFAULTS, Defaults
+from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, Defaults
 from rail_env.mbs.forces import actuators, bump_stop, friction_yaw, spring_damper, yaw_damper
 from rail_env.mbs.forces.creep import CREEP_LAWS
 from rail_env.contact.table import F_ANGLE, F_GAP, F_RADIUS, F_VALID
@@ -31,7 +31,6 @@ from rail_env.mbs.forces.wheel_rail_table import X_KV
 from rail_env.mbs.integrators import FLANGE_CLIMB, NADAL, NON_FINITE, OUT_OF_BOUNDS
 from rail_env.mbs.parameters import TrackParameters, VehicleParameters
 
-CONTACT_MODELS = ("fast", "detailed")
 
 #: divergence / derailment reason codes (State.reason)
 REASONS = {0: "", NON_FINITE: "non-finite state", OUT_OF_BOUNDS: "state out of bounds",

@@ -210,12 +210,12 @@ def normal_contact(tab, i1, w1, k, dv):
 
 
 @njit(cache=True, inline="always")
-def creepages(tab, i1, w1, k, sig, V, v, d, L, r, u, ca, sa, psiw, rates, track_rates):
+def creepages(tab, i1, w1, k, sig, V, v, d, L, ell, r, ca, sa, psiw, rates, track_rates):
     """Stage "creepage": (ξ, η, φ) of the wheel relative to the rail at the point of branch k
-    (module docstring), at the patch centre's rolling radius and plane angle."""
+    (lever L, ℓ = L + u on the rail; module docstring), at the patch centre's rolling radius and
+    plane angle."""
     chid, psid = rates
     ytd, ztd, phitd = track_rates
-    ell = L + u
     vx = V + v[d] - sig * L * psid - (r + _f(tab, i1, w1, k, X_DR)) * chid
     vy = v[d + 1] + r * v[d + 3] - V * psiw - ytd
     vz = v[d + 2] + sig * L * v[d + 3] - ztd - sig * ell * phitd
@@ -303,10 +303,10 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
                 L = scr[k, 1]
                 ca = _f(tab, i1, w1, k, X_COS)
                 sa = _f(tab, i1, w1, k, X_SIN)
-                Nv, N, a, b, p0 = normal_contact(tab, i1, w1, k, dv)
-                xi, eta, phi = creepages(tab, i1, w1, k, sig, V, v, d, L, r, u, ca, sa, psiw, rates, tr_rates)
-                Fx, Fy, Mz, P = creep_law(A, tab, i1, w1, k, a, b, xi, eta, phi, N, mu, V, sa)
                 ell = L + u
+                Nv, N, a, b, p0 = normal_contact(tab, i1, w1, k, dv)
+                xi, eta, phi = creepages(tab, i1, w1, k, sig, V, v, d, L, ell, r, ca, sa, psiw, rates, tr_rates)
+                Fx, Fy, Mz, P = creep_law(A, tab, i1, w1, k, a, b, xi, eta, phi, N, mu, V, sa)
                 fx, fy, fz = assemble(Q, d, dt_, has_track, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz,
                                       2.0 * Nv * _f(tab, i1, w1, k, F_YAW2) * psiw)
                 fx_t += fx

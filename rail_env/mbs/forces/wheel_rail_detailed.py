@@ -97,7 +97,6 @@ def evaluate_detailed(model, y, speed, grid=None, mu=None):
 
 @njit(cache=True)
 def _assemble(A, Y, r0, pose, force, moment, ref, creep, power, pmax, normal, patches, Q, W):
-    n_q = A.n_q
     for m in range(Y.shape[0]):
         Q[m, :] = 0.0
         for i in range(A.ws_dof.shape[0]):
