@@ -3,7 +3,8 @@
 This is the implementation; ``HuntingEnv`` is the same code with N = 1. The batch core
 (:class:`HuntingBatch`) holds the plant (``rail_env.mbs``, all N coaches in one numba batch) and
 applies the task of ``rail_env.envs.task``; the vector env adds what only a vector env has: the
-per-member step counter with truncation and the SAME_STEP autoreset.
+per-member step counter with truncation and the autoreset (SAME_STEP by default, as SB3 wants;
+NEXT_STEP, gymnasium's default, for RLlib).
 """
 
 from __future__ import annotations
@@ -181,19 +182,25 @@ class HuntingVectorEnv(VectorEnv):
       (the step's info dict, with ``_key`` masks), and the returned observation and the other
       info keys are already those of the member's new episode. ``info["derailed"]`` and
       ``info["diverged"]`` always describe the step just taken, also for a reset member.
+    - ``autoreset_mode="next_step"`` (or ``AutoresetMode.NEXT_STEP``; RLlib's env runners assume
+      it): the step that ends an episode returns that episode's final observation and info
+      unchanged, and the member's next ``step`` ignores its action and returns the new episode's
+      first observation with reward 0 and both flags False. No ``final_obs``/``final_info`` keys.
     - **Seeding**: ``reset(seed=s)`` seeds one generator for the whole batch; random draws are made
       for the members being reset in index order, so member 0 of a batch reset with seed s
       follows the same episode as ``HuntingEnv`` reset with seed s.
     - ``reset(options=...)``: ``speed_kmh`` and ``mu`` scalars or (N,), ``lateral`` [m] and ``yaw``
       [rad] (4,) or (N, 4) override the random draws (for held-out evaluation conditions).
 
-    Args: ``num_envs`` (N ≥ 1), ``max_episode_steps``, and every keyword argument of ``HuntingEnv``.
+    Args: ``num_envs`` (N ≥ 1), ``max_episode_steps``, ``autoreset_mode`` ("same_step" or
+    "next_step"), and every keyword argument of ``HuntingEnv``.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int = 1, *, max_episode_steps: int | None = 500,
-                 render_mode: str | None = None, **kwargs):
+                 render_mode: str | None = None, autoreset_mode: str | AutoresetMode = AutoresetMode.SAME_STEP,
+                 **kwargs):
         if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, (bool, np.bool_)) or num_envs < 1:
             raise ValueError(f"num_envs: must be an integer >= 1, got {num_envs!r}")
         if max_episode_steps is not None and (not isinstance(max_episode_steps, (int, np.integer))
@@ -202,6 +209,12 @@ class HuntingVectorEnv(VectorEnv):
         if render_mode is not None:
             raise ValueError(f"render_mode: must be None (record with rail_env.viz.recording."
                              f"RerunRecorder instead), got {render_mode!r}")
+        modes = {m: m for m in (AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP)}
+        modes.update({m.value: m for m in list(modes)})
+        if not isinstance(autoreset_mode, (str, AutoresetMode)) or autoreset_mode not in modes:
+            raise ValueError(f"autoreset_mode: must be 'same_step' or 'next_step', got {autoreset_mode!r}")
+        self.autoreset_mode = modes[autoreset_mode]
+        self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
         self.config = HuntingConfig.from_kwargs(**kwargs)
         self.num_envs = int(num_envs)
         self.max_episode_steps = max_episode_steps
@@ -211,6 +224,7 @@ class HuntingVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._elapsed = np.zeros(self.num_envs, np.int64)
+        self._pending = np.zeros(self.num_envs, bool)  #: NEXT_STEP: members that reset on the next step
         self._mask_all = np.ones(self.num_envs, bool)
         self._mask_all.flags.writeable = False  # shared by every `_key` mask of the info
         self.last_action = np.zeros((self.num_envs, 4))  #: clipped action of the last step
@@ -224,12 +238,15 @@ class HuntingVectorEnv(VectorEnv):
         super().reset(seed=seed)
         self._batch.reset(self._mask_all, self.np_random, options)
         self._elapsed[:] = 0
+        self._pending[:] = False
         self.last_action[:] = 0.0
         return self._batch.observation(), self._with_masks(self._batch.info())
 
     def step(self, actions):
         a = check_action(actions, (self.num_envs, 4))
         self.last_action = a
+        if self.autoreset_mode is AutoresetMode.NEXT_STEP:
+            return self._step_next(a)
         reward, terminated = self._batch.step(a)
         self._elapsed += 1
         truncated = (self._elapsed >= self.max_episode_steps if self.max_episode_steps is not None
@@ -253,6 +270,29 @@ class HuntingVectorEnv(VectorEnv):
         else:
             info = self._with_masks(info)
         return obs, reward, terminated, truncated, info
+
+    def _step_next(self, a):
+        """NEXT_STEP autoreset: the members that ended last step start their new episode now.
+
+        The whole batch is stepped (one kernel call); the pending members' step from their final
+        state is then overwritten by the reset, so their action has no effect, as gymnasium says.
+        """
+        pending = self._pending.copy()
+        reward, terminated = self._batch.step(a)
+        self._elapsed += 1
+        if pending.any():
+            self._batch.reset(pending, self.np_random)
+            self._elapsed[pending] = 0
+            reward = np.where(pending, 0.0, reward)
+            terminated = terminated & ~pending
+        truncated = (self._elapsed >= self.max_episode_steps if self.max_episode_steps is not None
+                     else np.zeros(self.num_envs, bool))
+        self._pending = terminated | truncated
+        info = self._batch.info()
+        if pending.any():  # the step's flags describe the new episode's start for a reset member
+            info["derailed"] = info["derailed"] & ~pending
+            info["diverged"] = info["diverged"] & ~pending
+        return self._batch.observation(), reward, terminated, truncated, self._with_masks(info)
 
     def _with_masks(self, info: dict) -> dict:
         """Add gymnasium's ``_key`` masks (every member carries every key)."""

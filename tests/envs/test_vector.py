@@ -49,6 +49,32 @@ def test_truncation_and_same_step_autoreset(double_plant):
         assert not trunc.any() and "final_obs" not in info
 
 
+def test_next_step_autoreset_is_same_step_one_step_later(double_plant):
+    """NEXT_STEP (gymnasium's default, RLlib's assumption): the ending step returns the final
+    observation; the next step ignores the action and returns the new episode's first one with
+    reward 0 and no flags. The episodes themselves are the SAME_STEP episodes."""
+    same = HuntingVectorEnv(3, max_episode_steps=3)
+    nxt = gym.make_vec("RailEnv/Hunting-v0", num_envs=3, max_episode_steps=3, autoreset_mode="NextStep")
+    assert nxt.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    o_same, _ = same.reset(seed=4)
+    o_next, _ = nxt.reset(seed=4)
+    np.testing.assert_array_equal(o_same, o_next)
+    zero = np.zeros((3, 4))
+    same_steps = [same.step(zero) for _ in range(6)]
+    next_steps = [nxt.step(zero if k != 3 else np.ones((3, 4))) for k in range(7)]  # step 4's action is ignored
+    np.testing.assert_array_equal(next_steps[2][0], np.stack(same_steps[2][4]["final_obs"]))
+    assert next_steps[2][3].all() and "final_obs" not in next_steps[2][4]
+    obs, r, term, trunc, info = next_steps[3]  # the reset step
+    np.testing.assert_array_equal(obs, same_steps[2][0])
+    assert not (term | trunc).any() and (r == 0).all() and (info["sim_time"] == 0).all()
+    for k in (4, 5):  # then the new episode runs as SAME_STEP's, one step later
+        np.testing.assert_array_equal(next_steps[k][0], same_steps[k - 1][0])
+        np.testing.assert_array_equal(next_steps[k][1], same_steps[k - 1][1])
+    assert next_steps[6][3].all() and same_steps[5][3].all()
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        HuntingVectorEnv(2, autoreset_mode="Disabled")
+
+
 def test_diverged_member_is_reset_others_go_on(double_plant):
     env = HuntingVectorEnv(3, max_episode_steps=None)
     env.reset(seed=2)
