@@ -23,6 +23,8 @@ COMMANDS = {
     "demo": ("demo", "short passive hunting run: writes a rerun recording and a PNG figure"),
     "train": ("train", "train a hunting controller with stable-baselines3"),
     "evaluate": ("evaluate", "evaluate a trained controller against the baselines"),
+    "sweep": ("sweep", "parameter study on Ray: critical-speed map over vehicle parameters"),
+    "tune": ("tune", "SB3 seeds and hyper-parameter sweeps as Ray Tune trials"),
 }
 
 
@@ -54,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args._module.run(args) or 0)
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError, FileExistsError) as exc:
         print(f"rail-env {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

@@ -20,9 +20,9 @@ LAYERS = ("base", "profiles", "contact", "fem", "mbs", "envs", "viz", "top")
 #: top-level modules and packages and their layer; the package's own __init__, the command line,
 #: its commands and the training helpers (SB3 runs, their reports and figures) sit above everything:
 #: they wire the layers together
-LAYER_OF = {"_validation": "base", "_lazy": "base", "_cache": "base", "_numba_cache": "base", "constants": "base", "units": "base",
+LAYER_OF = {"_validation": "base", "_lazy": "base", "_cache": "base", "_numba_cache": "base", "_ray": "base", "constants": "base", "units": "base",
             "profiles": "profiles", "contact": "contact", "fem": "fem", "mbs": "mbs", "envs": "envs",
-            "viz": "viz", "training": "top", "cli": "top", "commands": "top", "__init__": "top", "__main__": "top"}
+            "viz": "viz", "training": "top", "studies": "top", "cli": "top", "commands": "top", "__init__": "top", "__main__": "top"}
 
 
 def _module_name(path: Path) -> str:

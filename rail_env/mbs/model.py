@@ -10,6 +10,7 @@ plus time, running speed, and the per-member flags.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -216,7 +217,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     0.98 / 1.07 with 5 × 5 at dt = 1 ms — as close as 10 × 10, at two thirds of 5 × 5's cost);
     action_mode: "none", "yaw_damper", "semi_active", "suspension" (issue #5);
     geometry: a ``rail_env.contact.BranchTable`` (default: S1002 on UIC60 1:40), or "synthetic"
-    for the analytic coned-tread table of `wheel_rail.synthetic_table`;
+    for the analytic coned-tread table of `wheel_rail.synthetic_table`, or a dict of that
+    function's keywords (e.g. ``{"conicity": 0.2}``: a coned tread of conicity 0.2 with a flange;
+    the wheel radius is the parameters');
     dt: integrator step [s] (see `integrators` for how it was chosen); merge_distance [m]:
     touching contact branches whose points lie closer on the wheel than this describe one patch
     (the two minima of the S1002/UIC60 gap curve near the centred position, 11 mm apart), so the
@@ -341,7 +344,16 @@ def _creep_rate(table, u0, du, wheel_load, material, p) -> float:
 
 def _contact_table(geometry, p: VehicleParameters, material: Material):
     if isinstance(geometry, str) and geometry == "synthetic":
-        tab, u0, du = synthetic_table(r0=p.wheel_radius)
+        geometry = {}
+    if isinstance(geometry, dict):
+        allowed = set(inspect.signature(synthetic_table).parameters) - {"r0"}
+        unknown = set(geometry) - allowed
+        if unknown:
+            raise ValueError(f"geometry: unknown keys {sorted(unknown)} of the synthetic table; allowed are "
+                             f"{sorted(allowed)}")
+        if "conicity" in geometry:
+            v.in_range("geometry['conicity']", geometry["conicity"], 0.0, 0.6, low_open=True)
+        tab, u0, du = synthetic_table(r0=p.wheel_radius, **geometry)
         return tab, u0, du, None
     from rail_env.mbs.forces.wheel_rail_table import fast_table
 

@@ -104,7 +104,8 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     as the env's. options: ``parameters`` (VehicleParameters), ``track``
     (TrackParameters), ``dt`` [s], ``creep`` ("polach"/"fastsim"), ``config``
     (`rail_env.mbs.config.Defaults`: the numerics' defaults), ``output_interval`` [s] (default the
-    config's, 1 ms), ``kick`` [m], ``rate_kmh_s``, ``geometry`` (BranchTable), ``model_obj`` (a
+    config's, 1 ms), ``kick`` [m], ``rate_kmh_s``, ``geometry`` (as `build_model`: a BranchTable,
+    "synthetic", or the synthetic table's keywords such as ``{"conicity": 0.2}``), ``model_obj`` (a
     prebuilt Model, overrides the others).
     """
     from rail_env.mbs.dynamics import StepOutput, step
