@@ -10,6 +10,7 @@ and as root; where it does not, the Ray tests are skipped with that reason.
 from __future__ import annotations
 
 import functools
+import importlib.util
 import os
 import shutil
 import subprocess
@@ -28,8 +29,13 @@ def available() -> bool:
     return probe.returncode == 0
 
 
+#: Ray is the optional ``scale`` extra: without it (``make test`` installs it) these tests skip
+HAVE_RAY = importlib.util.find_spec("ray") is not None
+
 needs_isolation = pytest.mark.skipif(
-    not available(), reason="needs a loopback-only network namespace (unshare -rn) so Ray listens on localhost only")
+    not (HAVE_RAY and available()),
+    reason="needs Ray (the scale extra) and a loopback-only network namespace (unshare -rn) so that Ray listens "
+           "on localhost only")
 
 
 def run_python(args: list[str], *, timeout: float = 600, env: dict | None = None, cwd=None,

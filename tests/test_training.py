@@ -165,3 +165,51 @@ def test_normalization_statistics_round_trip_without_pickle(tmp_path):
         pickle.dump({"not": "loaded"}, fh)
     with pytest.raises(ValueError, match="pickle are not loaded"):
         SB3Policy(local)
+
+
+class _Marker:
+    """Unpickling this writes a file: the stand-in for code hidden in a crafted model zip."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return (Path.write_text, (Path(self.path), "code ran"))
+
+
+def test_models_load_without_unpickling_and_a_crafted_zip_needs_trust(tmp_path):
+    """Issue #21: an SB3 zip keeps entries as pickles. The committed policies load with those
+    entries rebuilt from their JSON description (same actions as SB3's own, unpickling load); a
+    zip with a pickled entry rail_env cannot rebuild is refused unless trusted, and nothing in it
+    runs."""
+    import base64
+    import json
+    import zipfile
+
+    import cloudpickle
+
+    from rail_env.training.models import UntrustedModelError, load_model
+
+    for rel in ("ppo_hunting.zip", "sensors/ppo_hunting.zip"):
+        path = ROOT / "training" / "results" / rel
+        safe, trusted = load_model(path), load_model(path, trust=True)
+        obs = np.random.default_rng(3).normal(size=(16,) + safe.observation_space.shape).astype(np.float32)
+        np.testing.assert_array_equal(safe.predict(obs, deterministic=True)[0],
+                                      trusted.predict(obs, deterministic=True)[0])
+        assert safe.observation_space == trusted.observation_space and safe.lr_schedule(1.0) == 3e-4
+    crafted, marker = tmp_path / "crafted.zip", tmp_path / "ran.txt"
+    with zipfile.ZipFile(ROOT / "training" / "results" / "ppo_hunting.zip") as src, \
+            zipfile.ZipFile(crafted, "w") as dst:
+        for item in src.infolist():
+            body = src.read(item)
+            if item.filename == "data":
+                data = json.loads(body)
+                data["policy_kwargs"] = {":type:": "<class 'dict'>", ":serialized:": base64.b64encode(
+                    cloudpickle.dumps(_Marker(marker))).decode()}
+                body = json.dumps(data).encode()
+            dst.writestr(item, body)
+    with pytest.raises(UntrustedModelError, match="policy_kwargs.*--trust"):
+        load_model(crafted)
+    assert not marker.exists()
+    assert main(["evaluate", str(crafted), "--episodes", "1", "--steps", "1", "--no-baselines"]) == 2
+    assert not marker.exists()

@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from rail_env.training.files import norm_path_of
-from rail_env.training.models import _algo_class, _zip_class
+from rail_env.training.models import load_model
 
 #: lateral distance of the yaw-damper lines from the centre line [m] (HuntingEnv docstring)
 YAW_DAMPER_ARM = 1.25
@@ -93,16 +93,18 @@ class YawPD(Controller):
 
 
 class SB3Policy(Controller):
-    """A saved SB3 model (``.zip``) and its VecNormalize statistics, acting deterministically."""
+    """A saved SB3 model (``.zip``) and its VecNormalize statistics, acting deterministically.
 
-    def __init__(self, model_path: Path, name: str = "policy", env_overrides: dict | None = None):
+    Loaded without unpickling (`rail_env.training.models.load_model`); ``trust=True`` allows a
+    zip with pickled objects rail_env cannot rebuild, running whatever code they hold.
+    """
+
+    def __init__(self, model_path: Path, name: str = "policy", env_overrides: dict | None = None, *,
+                 trust: bool = False):
         from rail_env.training import normalization
 
         model_path = Path(model_path)
-        if not model_path.exists():
-            raise FileNotFoundError(f"model: no file {model_path}")
-        algo = "sac" if _zip_class(model_path) == "SAC" else "ppo"
-        self.model = _algo_class(algo).load(str(model_path), device="cpu")
+        self.model = load_model(model_path, trust=trust)
         norm = norm_path_of(model_path)
         self.norm = normalization.load(norm) if norm.exists() else None  # arrays, never a pickle
         legacy = Path(str(norm).removesuffix(".npz") + ".pkl")

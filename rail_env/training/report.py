@@ -30,6 +30,10 @@ def add_evaluate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--steps", type=int, default=500, help="control steps per episode (default 500 = 5 s)")
     p.add_argument("--env", action="append", default=[], metavar="KEY=VALUE",
                    help="environment keyword argument (default: the run's config.json)")
+    p.add_argument("--trust", action="store_true",
+                   help="load a model zip that holds pickled objects rail_env cannot rebuild (e.g. a custom "
+                        "policy from elsewhere); unpickling runs code stored in the file, so only for files "
+                        "you trust")
     p.add_argument("--no-baselines", action="store_true", help="evaluate the policy only")
     p.add_argument("--out", type=Path, default=None,
                    help="write evaluation.md, comparison.png (and learning_curve.png for a run) here")
@@ -51,7 +55,7 @@ def run_evaluation(args) -> list[dict]:
                 env_kwargs = read_config(d).get("env_kwargs", {})
                 break
         algo = _zip_class(model)
-        controllers.append(SB3Policy(model, name=f"{algo} policy"))
+        controllers.append(SB3Policy(model, name=f"{algo} policy", trust=args.trust))
     env_kwargs = {**env_kwargs, **parse_env_kwargs(args.env)}
     if args.episodes < 1 or args.steps < 1:
         raise ValueError("--episodes and --steps: must be >= 1")

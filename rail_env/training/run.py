@@ -17,7 +17,7 @@ from rail_env.training.callbacks import _callbacks
 from rail_env.training.config import EVAL_SEED_OFFSET, TrainConfig
 from rail_env.training import normalization
 from rail_env.training.files import atomic_write_text, norm_path_of, save_run
-from rail_env.training.models import _algo_class, make_model
+from rail_env.training.models import load_model, make_model
 from rail_env.training.vec_env import make_vec_env
 
 
@@ -45,7 +45,7 @@ def train(config: TrainConfig):
         norm = norm_path_of(resume)
         train_env = (normalization.restore(normalization.load(norm), train_env) if norm.exists()
                      else VecNormalize(train_env, gamma=config.gamma, norm_reward=config.norm_reward))
-        model = _algo_class(config.algo).load(str(resume), env=train_env, device="cpu")
+        model = load_model(resume, env=train_env)  # our own checkpoint: rebuilt without unpickling
         fresh = False
     else:
         train_env = VecNormalize(train_env, gamma=config.gamma, norm_reward=config.norm_reward)
