@@ -52,3 +52,42 @@ def to_si(value, unit: str):
 def from_si(value, unit: str):
     """Convert an SI ``value`` to ``unit`` (same shape as ``value``)."""
     return np.asarray(value, dtype=float) / _factor(unit) if np.ndim(value) else float(value) / _factor(unit)
+
+
+#: units of one physical dimension: a quantity written with one of them converts to the others
+_DIMENSIONS = ({"m", "mm", "cm", "um"}, {"km/h", "m/s"}, {"N", "kN"}, {"Pa", "MPa", "GPa"}, {"W", "kW"},
+               {"W/m2", "W/mm2"}, {"rad", "mrad", "deg"}, {"s", "ms"}, {"Hz"}, {"cm2", "mm2"}, {"cm4"})
+
+
+def _dimension(unit: str) -> set:
+    _factor(unit)
+    return next(d for d in _DIMENSIONS if unit in d)
+
+
+def parse(text: str, unit: str) -> float:
+    """A quantity typed by a user, in ``unit``: a bare number is taken in ``unit``; a number with
+    a unit of the same dimension is converted ("3mm", "0.003 m", "200km/h" → 3.0 with unit "mm")."""
+    text = str(text).strip()
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    for u in sorted(_dimension(unit), key=len, reverse=True):  # "mm" before "m"
+        if text.endswith(u):
+            try:
+                number = float(text[: -len(u)])
+            except ValueError:
+                break
+            return float(to_si(number, u) / _factor(unit))
+    raise ValueError(f"not a quantity in {unit}: {text!r} (a number in {unit}, or with one of the units "
+                     f"{sorted(_dimension(unit))}, e.g. 3{unit})")
+
+
+def argument(unit: str):
+    """An argparse ``type`` for a quantity in ``unit`` (bare numbers in ``unit``, or with a unit)."""
+
+    def quantity(text: str) -> float:
+        return parse(text, unit)
+
+    quantity.__name__ = f"quantity in {unit}"  # argparse names the type in its error message
+    return quantity

@@ -46,3 +46,25 @@ def test_conicity_table_matches_library(capsys):
 def test_bad_argument_is_reported_not_raised(capsys):
     assert main(["profiles", "--plot", "x.png", "--y", "nan"]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_quantities_take_units_and_one_default_unit_per_kind(capsys):
+    """Issue #21: every flag with a unit takes a bare number in that unit (mm for all lengths) or a
+    number with a unit of the same kind; another kind is refused by name."""
+    from rail_env.units import argument, parse
+
+    assert parse("3", "mm") == 3.0 and parse("3mm", "mm") == 3.0 and parse("0.003m", "mm") == pytest.approx(3.0)
+    assert parse("250 um", "mm") == pytest.approx(0.25) and parse("300km/h", "km/h") == 300.0
+    assert parse("100m/s", "km/h") == pytest.approx(360.0) and parse("20ms", "s") == pytest.approx(0.02)
+    for bad, unit in (("3kg", "mm"), ("3mm", "km/h"), ("fast", "s")):
+        with pytest.raises(ValueError, match=f"not a quantity in {unit}"):
+            parse(bad, unit)
+    assert argument("kN").__name__ == "quantity in kN"
+    parser = build_parser()
+    args = parser.parse_args(["profiles", "--plot", "p.png", "--y", "0.004m", "--gauge", "1.435m"])
+    assert args.y == pytest.approx(4.0) and args.gauge == pytest.approx(1435.0)
+    args = parser.parse_args(["simulate", "--speed", "100m/s", "--kick", "0.5cm", "--duration", "500ms"])
+    assert (args.speed, args.kick, args.duration) == (pytest.approx(360.0), pytest.approx(5.0), pytest.approx(0.5))
+    with pytest.raises(SystemExit):
+        parser.parse_args(["simulate", "--speed", "3mm"])
+    assert "quantity in km/h" in capsys.readouterr().err

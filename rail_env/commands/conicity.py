@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from rail_env import units
 from rail_env.units import from_si, to_si
 
 
 def add_arguments(parser):
-    parser.add_argument("--gauge", metavar="MM", type=float, default=1435.0, help="track gauge [mm] (default 1435)")
+    parser.add_argument("--gauge", metavar="MM", type=units.argument("mm"), default=1435.0, help="track gauge [mm] (default 1435)")
     parser.add_argument("--inclination", metavar="1/N", type=float, default=40.0,
                         help="rail inclination as N of 1:N (default 40)")
-    parser.add_argument("--amplitudes", metavar="MM", type=float, nargs="+", default=[1.0, 2.0, 3.0, 4.0],
+    parser.add_argument("--amplitudes", metavar="MM", type=units.argument("mm"), nargs="+", default=[1.0, 2.0, 3.0, 4.0],
                         help="lateral amplitudes for the equivalent conicity [mm] (default 1 2 3 4)")
-    parser.add_argument("--max-y", metavar="MM", type=float, default=10.0, help="end of the Δr table [mm]")
+    parser.add_argument("--max-y", metavar="MM", type=units.argument("mm"), default=10.0, help="end of the Δr table [mm]")
 
 
 def run(args) -> int:

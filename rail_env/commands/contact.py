@@ -4,33 +4,35 @@ patches (pressure, creep forces, frictional power) and optionally draw them (pap
 from __future__ import annotations
 
 import math
-import re
 
+from rail_env import units
 from rail_env.units import from_si, to_si
 
-_LENGTH = re.compile(r"^\s*([-+]?[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(m|mm|um)?\s*$")
 
-
-def length(text: str) -> float:
-    """Parse a length: a number in metres, or with a unit suffix ("3mm", "0.003 m")."""
-    m = _LENGTH.match(text)
-    if not m:
-        raise ValueError(f"not a length: {text!r} (write e.g. 0.003 or 3mm)")
-    value = to_si(float(m.group(1)), m.group(2) or "m")
-    if m.group(2) is None and abs(value) > 0.05:
-        raise ValueError(f"{text} m is beyond any wheelset shift; did you mean {text}mm?")
+def lateral_shift(text: str) -> float:
+    """The ``--y`` value in mm: a number in mm, or with a unit ("3mm", "0.003m"). A bare non-zero
+    number below 0.05 is refused: it is almost surely metres written without the unit."""
+    value = units.parse(text, "mm")
+    try:
+        float(text)
+        bare = True
+    except ValueError:
+        bare = False
+    if bare and 0.0 < abs(value) < 0.05:
+        raise ValueError(f"--y {text}: lengths on the command line are in mm; did you mean {text}m "
+                         f"(= {float(text) * 1e3:g} mm)?")
     return value
 
 
 def add_arguments(parser):
-    parser.add_argument("--y", metavar="LENGTH", type=str, default="0",
-                        help="lateral shift of the wheelset, positive to the left: metres, or with a unit "
-                             "(0.003 = 3mm; default 0)")
-    parser.add_argument("--yaw", metavar="MRAD", type=float, default=0.0, help="yaw angle [mrad] (default 0)")
-    parser.add_argument("--load", metavar="KN", type=float, default=50.0, help="vertical load per wheel [kN] (default 50)")
+    parser.add_argument("--y", metavar="MM", type=str, default="0",
+                        help="lateral shift of the wheelset, positive to the left [mm], or with a unit "
+                             "(3, 3mm and 0.003m are the same; default 0)")
+    parser.add_argument("--yaw", metavar="MRAD", type=units.argument("mrad"), default=0.0, help="yaw angle [mrad] (default 0)")
+    parser.add_argument("--load", metavar="KN", type=units.argument("kN"), default=50.0, help="vertical load per wheel [kN] (default 50)")
     parser.add_argument("--mu", type=float, default=0.3, help="friction coefficient (default 0.3)")
-    parser.add_argument("--speed", metavar="KM/H", type=float, default=200.0, help="forward speed [km/h] (default 200)")
-    parser.add_argument("--grid", metavar="MM", type=float, default=0.75, help="element size [mm] (default 0.75)")
+    parser.add_argument("--speed", metavar="KM/H", type=units.argument("km/h"), default=200.0, help="forward speed [km/h] (default 200)")
+    parser.add_argument("--grid", metavar="MM", type=units.argument("mm"), default=0.75, help="element size [mm] (default 0.75)")
     parser.add_argument("--side", choices=("left", "right", "both"), default="both", help="wheel(s) to draw")
     parser.add_argument("--plot", metavar="FILE", help="figure to write (.png, .pdf, .svg)")
 
@@ -38,7 +40,7 @@ def add_arguments(parser):
 def run(args) -> int:
     from rail_env.contact.wheelset import wheelset_contact
 
-    y = length(args.y)
+    y = to_si(lateral_shift(args.y), "mm")
     res = wheelset_contact(y, yaw=to_si(args.yaw, "mrad"), wheel_load=to_si(args.load, "kN"), mu=args.mu,
                            velocity=to_si(args.speed, "km/h"), grid_size=to_si(args.grid, "mm"))
     print(f"S1002 / UIC60 1:40, y = {from_si(y, 'mm'):.2f} mm, yaw = {args.yaw:g} mrad, "

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rail_env import units
 from rail_env._validation import in_range
 
 
@@ -25,8 +26,8 @@ def _lateral_velocity(plant):
 
 def add_arguments(parser) -> None:
     parser.add_argument("--out", default="out", help="output directory (default: out)")
-    parser.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")
-    parser.add_argument("--speed", type=float, default=410.0, help="running speed [km/h] (default 410)")
+    parser.add_argument("--duration", type=units.argument("s"), default=3.0, help="simulated time [s] (default 3)")
+    parser.add_argument("--speed", type=units.argument("km/h"), default=410.0, help="running speed [km/h] (default 410)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the initial disturbance")
     parser.add_argument("--contact", default="fast", choices=["fast", "detailed"],
                         help="wheel-rail contact model (default fast)")

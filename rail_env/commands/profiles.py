@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+from rail_env import units
 from rail_env.units import to_si
 
 
 def add_arguments(parser):
     parser.add_argument("--plot", metavar="FILE", required=True, help="figure to write (.png, .pdf, .svg)")
-    parser.add_argument("--y", metavar="MM", type=float, default=0.0,
+    parser.add_argument("--y", metavar="MM", type=units.argument("mm"), default=0.0,
                         help="lateral shift of the wheelset [mm], positive to the left (default 0)")
-    parser.add_argument("--gauge", metavar="MM", type=float, default=1435.0, help="track gauge [mm]")
+    parser.add_argument("--gauge", metavar="MM", type=units.argument("mm"), default=1435.0, help="track gauge [mm]")
 
 
 def run(args) -> int:

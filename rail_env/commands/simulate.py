@@ -5,14 +5,16 @@
 
 from __future__ import annotations
 
+from rail_env import units
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("--scenario", default="hunting", choices=["centred", "hunting", "run_down"],
                         help="scenario (default: hunting)")
-    parser.add_argument("--speed", type=float, default=410.0, help="running speed [km/h] (default 410)")
-    parser.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")
+    parser.add_argument("--speed", type=units.argument("km/h"), default=410.0, help="running speed [km/h] (default 410)")
+    parser.add_argument("--duration", type=units.argument("s"), default=3.0, help="simulated time [s] (default 3)")
     parser.add_argument("--contact", default="fast", choices=["fast", "detailed"], help="wheel-rail contact model")
-    parser.add_argument("--kick", type=float, default=5.0, help="initial lateral kick of the wheelsets [mm]")
+    parser.add_argument("--kick", type=units.argument("mm"), default=5.0, help="initial lateral kick of the wheelsets [mm]")
     parser.add_argument("--yaw-dampers", action="store_true",
                         help="fit the reference yaw dampers (default for hunting: none, the passive hunting coach)")
     parser.add_argument("--plot", metavar="FILE", help="write the phase portrait, time history and pressure figure")

@@ -15,6 +15,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from rail_env import units
+
 
 def parse_param(text: str) -> tuple[str, list]:
     """``NAME=START:STOP:N`` (N values, ends included), ``NAME=V1,V2,...`` or ``NAME=V``."""
@@ -54,8 +56,8 @@ def add_arguments(parser) -> None:
                         help="cores of the embedded Ray (default all); one point runs per core")
     parser.add_argument("--method", choices=("run_down", "sweep"), default="run_down",
                         help="critical-speed method (rail_env.critical_speed; default run_down)")
-    parser.add_argument("--start-kmh", type=float, default=410.0, help="start speed [km/h] (default 410)")
-    parser.add_argument("--end-kmh", type=float, default=100.0, help="end speed [km/h] (default 100)")
+    parser.add_argument("--start-kmh", type=units.argument("km/h"), default=410.0, help="start speed [km/h] (default 410)")
+    parser.add_argument("--end-kmh", type=units.argument("km/h"), default=100.0, help="end speed [km/h] (default 100)")
     parser.add_argument("--rate", type=float, default=-10.0,
                         help="run-down deceleration [km/h per s], negative (default -10)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")

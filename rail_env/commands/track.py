@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from rail_env import units
 from rail_env.units import from_si, to_si
 
 
@@ -22,12 +23,12 @@ def add_arguments(parser):
     what.add_argument("--receptance", action="store_true", help="track receptance (default)")
     what.add_argument("--dispersion", action="store_true", help="free-rail dispersion curves")
     what.add_argument("--waves", action="store_true", help="rail cross-section waves at 2.4 m (Fig. 5)")
-    what.add_argument("--moving-load", metavar="KMH", type=float, nargs="+",
+    what.add_argument("--moving-load", metavar="KMH", type=units.argument("km/h"), nargs="+",
                       help="a 100 kN load per rail moving at these speeds [km/h]")
     parser.add_argument("--plot", metavar="FILE", help="figure to write (.png, .pdf, .svg)")
-    parser.add_argument("--element-size", metavar="MM", type=float, default=6.0,
+    parser.add_argument("--element-size", metavar="MM", type=units.argument("mm"), default=6.0,
                         help="cross-section element size [mm] (default 6)")
-    parser.add_argument("--max-frequency", metavar="HZ", type=float, default=3000.0,
+    parser.add_argument("--max-frequency", metavar="HZ", type=units.argument("Hz"), default=3000.0,
                         help="rail-mode frequency limit [Hz] (default 3000)")
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rail_env import units
 from rail_env.units import from_si
 
 
@@ -14,11 +15,11 @@ def add_arguments(parser):
                         help="mode indices to draw (default: the first --n distinct modes)")
     parser.add_argument("--n", type=int, default=8, help="number of distinct modes to draw (default 8)")
     parser.add_argument("--static", metavar="FILE", help="draw the static bending under 56 kN per wheel (Fig. 11)")
-    parser.add_argument("--speed", metavar="KMH", type=float,
+    parser.add_argument("--speed", metavar="KMH", type=units.argument("km/h"),
                         help="also print the lowest frequencies seen in the contact-fixed frame at this speed")
-    parser.add_argument("--max-frequency", metavar="HZ", type=float, default=5000.0,
+    parser.add_argument("--max-frequency", metavar="HZ", type=units.argument("Hz"), default=5000.0,
                         help="keep modes up to this frequency [Hz] (default 5000, as the paper)")
-    parser.add_argument("--element-size", metavar="MM", type=float, default=20.0,
+    parser.add_argument("--element-size", metavar="MM", type=units.argument("mm"), default=20.0,
                         help="FE element size [mm] (default 20); the basis is cached on disk")
 
 

@@ -64,17 +64,19 @@ def test_bad_input():
 
 
 def test_contact_command_and_figure(tmp_path, capsys):
-    # `rail-env contact --y 0.003 --plot FILE` (the issue's command) prints the patches and
-    # writes a figure; a bare "3" (metres) is refused with the hint to write mm
+    # `rail-env contact --y 3mm --plot FILE` prints the patches and writes a figure; lengths on the
+    # command line are in mm (issue #21), with a unit accepted; a bare "0.003" is refused with the
+    # hint that it looks like metres
     from rail_env.cli import main
 
     out = tmp_path / "contact.png"
-    assert main(["contact", "--y", "0.003", "--plot", str(out)]) == 0
+    assert main(["contact", "--y", "3mm", "--plot", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "left" in text and "right" in text and "W/mm²" in text
+    assert "left" in text and "right" in text and "W/mm²" in text and "y = 3.00 mm" in text
     assert out.stat().st_size > 10_000
-    assert main(["contact", "--y", "3"]) == 2
-    assert "3mm" in capsys.readouterr().err
-    from rail_env.commands.contact import length
+    assert main(["contact", "--y", "0.003"]) == 2
+    assert "0.003m" in capsys.readouterr().err
+    from rail_env.commands.contact import lateral_shift
 
-    assert length("3mm") == pytest.approx(0.003) and length("0.003") == pytest.approx(0.003)
+    assert lateral_shift("3") == lateral_shift("3mm") == pytest.approx(lateral_shift("0.003m")) == pytest.approx(3.0)
+    assert lateral_shift("-2.5") == -2.5 and lateral_shift("0") == 0.0
