@@ -213,3 +213,20 @@ def test_models_load_without_unpickling_and_a_crafted_zip_needs_trust(tmp_path):
     assert not marker.exists()
     assert main(["evaluate", str(crafted), "--episodes", "1", "--steps", "1", "--no-baselines"]) == 2
     assert not marker.exists()
+
+
+def test_every_train_flag_has_help_text():
+    """Issue #21: each TrainConfig flag carries the field's comment as its help."""
+    import argparse
+    import dataclasses
+
+    from rail_env.training.config import TrainConfig, add_arguments, field_help
+
+    helps = field_help()
+    missing = [f.name for f in dataclasses.fields(TrainConfig) if f.name not in {"algo", "env_kwargs"}
+               and not helps.get(f.name)]
+    assert not missing, f"TrainConfig fields without a #: comment: {missing}"
+    p = argparse.ArgumentParser()
+    add_arguments(p)
+    assert all(a.help for a in p._actions if a.dest != "help")
+    assert "Adam step size" in p.format_help() and "(default 0.0003)" in p.format_help()

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import inspect
 import json
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,7 +40,7 @@ class TrainConfig:
     progress_bar: bool = True  #: tqdm/rich progress bar
     max_minutes: float = 0.0  #: stop learning after this wall time [min] (0: no limit)
     resume: Path | None = None  #: checkpoint (.zip; its ``_vecnormalize.npz`` beside it) to continue
-    learning_rate: float = 3e-4
+    learning_rate: float = 3e-4  #: Adam step size (PPO and SAC)
     gamma: float = 0.99  #: discount per control step (0.99 at 100 Hz: a 1 s horizon)
     n_steps: int = 128  #: PPO rollout length per env
     batch_size: int = 512  #: minibatch size (PPO and SAC)
@@ -53,7 +55,7 @@ class TrainConfig:
     norm_reward: bool = True  #: VecNormalize reward scaling
     env_kwargs: dict[str, Any] = field(default_factory=dict)  #: passed to gym.make_vec
     torch_threads: int = 1  #: torch CPU threads (1: the env batch and other users keep the cores)
-    verbose: int = 1
+    verbose: int = 1  #: 1 prints SB3's training log to stdout, 0 writes it to progress.csv only
 
     def per_env(self, total_steps: int) -> int:
         """SB3 callbacks count calls of the vector env, i.e. steps per env."""
@@ -82,20 +84,29 @@ def parse_env_kwargs(items: list[str]) -> dict[str, Any]:
     return out
 
 
+def field_help() -> dict[str, str]:
+    """{field: its ``#:`` comment in TrainConfig} — the help text of each flag, written once."""
+    source = inspect.getsource(TrainConfig)
+    return {m.group(1): m.group(2).strip() for m in re.finditer(r"^\s+(\w+): [^=]+=.*?#: (.*)$", source, re.M)}
+
+
 def add_arguments(p: argparse.ArgumentParser, base: TrainConfig | None = None) -> None:
-    """One ``--flag`` per TrainConfig field plus repeatable ``--env KEY=VALUE``."""
+    """One ``--flag`` per TrainConfig field (help: the field's comment) plus repeatable
+    ``--env KEY=VALUE``."""
     base = base or TrainConfig()
+    helps = field_help()
     for f in dataclasses.fields(TrainConfig):
         if f.name in _NOT_FLAGS:
             continue
         flag = "--" + f.name.replace("_", "-")
         value = getattr(base, f.name)
+        text = f"{helps.get(f.name, f.name)} (default {value})".replace("%", "%%")
         if isinstance(value, bool):
-            p.add_argument(flag, action=argparse.BooleanOptionalAction, default=value)
+            p.add_argument(flag, action=argparse.BooleanOptionalAction, default=value, help=helps.get(f.name))
         elif f.name in {"out", "resume"}:
-            p.add_argument(flag, type=Path, default=value)
+            p.add_argument(flag, type=Path, default=value, metavar="PATH", help=text)
         else:
-            p.add_argument(flag, type=type(value), default=value)
+            p.add_argument(flag, type=type(value), default=value, metavar=type(value).__name__.upper(), help=text)
     p.add_argument("--env", action="append", default=[], metavar="KEY=VALUE",
                    help="environment keyword argument, e.g. --env speed_kmh=410 (repeatable)")
 
