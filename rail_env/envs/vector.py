@@ -140,6 +140,14 @@ def check_action(actions, shape: tuple[int, ...]) -> np.ndarray:
     return np.clip(a, -1.0, 1.0)
 
 
+def _reset_mask(value, num_envs: int) -> np.ndarray:
+    mask = np.asarray(value)
+    if mask.dtype != bool or mask.shape != (num_envs,):
+        raise ValueError(f"options['reset_mask']: expected a bool array of shape ({num_envs},), got "
+                         f"{mask.dtype} {mask.shape}")
+    return mask
+
+
 def _check_options(options, num_envs):
     if options is None:
         return {}
@@ -190,7 +198,9 @@ class HuntingVectorEnv(VectorEnv):
       for the members being reset in index order, so member 0 of a batch reset with seed s
       follows the same episode as ``HuntingEnv`` reset with seed s.
     - ``reset(options=...)``: ``speed_kmh`` and ``mu`` scalars or (N,), ``lateral`` [m] and ``yaw``
-      [rad] (4,) or (N, 4) override the random draws (for held-out evaluation conditions).
+      [rad] (4,) or (N, 4) override the random draws (for held-out evaluation conditions);
+      ``reset_mask`` (N,) bool restarts only those members (gymnasium 1.x's partial reset), the
+      others go on, and the returned observation and info are the whole batch's.
 
     Args: ``num_envs`` (N ≥ 1), ``max_episode_steps``, ``autoreset_mode`` ("same_step" or
     "next_step"), and every keyword argument of ``HuntingEnv``.
@@ -236,10 +246,14 @@ class HuntingVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        self._batch.reset(self._mask_all, self.np_random, options)
-        self._elapsed[:] = 0
-        self._pending[:] = False
-        self.last_action[:] = 0.0
+        mask = self._mask_all
+        if isinstance(options, dict) and "reset_mask" in options:
+            options = dict(options)
+            mask = _reset_mask(options.pop("reset_mask"), self.num_envs)
+        self._batch.reset(mask, self.np_random, options)
+        self._elapsed[mask] = 0
+        self._pending[mask] = False
+        self.last_action[mask] = 0.0
         return self._batch.observation(), self._with_masks(self._batch.info())
 
     def step(self, actions):

@@ -75,6 +75,21 @@ def test_next_step_autoreset_is_same_step_one_step_later(double_plant):
         HuntingVectorEnv(2, autoreset_mode="Disabled")
 
 
+def test_reset_mask_restarts_only_the_chosen_members(double_plant):
+    """gymnasium 1.x partial reset: options={"reset_mask": mask} restarts those members only."""
+    env = HuntingVectorEnv(3, max_episode_steps=4)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(np.zeros((3, 4)))
+    obs, info = env.reset(options={"reset_mask": np.array([False, True, False]), "speed_kmh": 300.0})
+    np.testing.assert_allclose(info["sim_time"], [0.03, 0.0, 0.03])
+    assert obs.shape == (3, 19)
+    *_, trunc, info = env.step(np.zeros((3, 4)))
+    np.testing.assert_array_equal(trunc, [True, False, True])  # member 1's counter restarted
+    with pytest.raises(ValueError, match="reset_mask"):
+        env.reset(options={"reset_mask": [1, 0, 1]})
+
+
 def test_diverged_member_is_reset_others_go_on(double_plant):
     env = HuntingVectorEnv(3, max_episode_steps=None)
     env.reset(seed=2)
