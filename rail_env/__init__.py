@@ -45,9 +45,14 @@ def _register() -> None:
 def _heal_kernel_cache() -> None:
     """Cached kernels compiled from older sources are removed before any is loaded
     (`rail_env._numba_cache`)."""
-    from rail_env._numba_cache import heal
+    from rail_env._numba_cache import heal, is_empty
 
     heal()
+    if is_empty():
+        from rail_env._progress import note
+
+        note("no compiled kernels cached yet: numba compiles each on first use (first run only; a few "
+             "minutes in all on 2 cores), later processes load them from the cache")
 
 
 _heal_kernel_cache()

@@ -22,6 +22,8 @@ from typing import Callable
 
 import numpy as np
 
+from rail_env import _progress
+
 PACKAGE = Path(__file__).parent
 _CHECKSUM = "__sha256__"
 _SOURCE_HASHES: dict = {}
@@ -113,7 +115,8 @@ def load_or_build(kind: str, parts: dict, build: Callable[[], dict], *, sources:
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             warnings.warn(f"{path}: corrupt cache entry ({type(exc).__name__}: {exc}); rebuilding it",
                           RuntimeWarning, stacklevel=2)
-    arrays = {k: np.asarray(v) for k, v in build().items()}
+    with _progress.first_time(kind.replace("_", " "), path.parent):
+        arrays = {k: np.asarray(v) for k, v in build().items()}
     try:
         save(path, arrays)
     except OSError as exc:

@@ -34,10 +34,16 @@ def kernel_source_hash(package: Path = PACKAGE) -> str:
     h = hashlib.sha256()
     for f in sorted(package.rglob("*.py")):
         text = f.read_bytes()
-        if b"njit" in text:
+        if b"njit" in text and f.resolve() != Path(__file__).resolve():  # not this module, which names it
             h.update(str(f.relative_to(package)).encode())
             h.update(text)
     return h.hexdigest()
+
+
+def is_empty(package: Path = PACKAGE, roots: list[Path] | None = None) -> bool:
+    """Whether no kernel of the package is cached yet (a first run, or just cleared by `heal`)."""
+    roots = _cache_roots(package) if roots is None else roots
+    return not any(next(root.rglob("*.nbi"), None) for root in roots if root.exists())
 
 
 def heal(package: Path = PACKAGE, roots: list[Path] | None = None) -> bool:

@@ -66,3 +66,18 @@ def test_a_corrupt_rail_modes_cache_no_longer_breaks_the_api(cache):
         again = rail_modes(section, ring_length=L_R, max_frequency=800.0, cache=True)
     # (rebuilt: equal to the eigensolver tolerance; the near-rigid waves below 1 Hz to 1e-3 Hz)
     np.testing.assert_allclose(again.wave_frequencies, first.wave_frequencies, rtol=1e-5, atol=1e-3)
+
+
+def test_first_time_work_is_announced_once_and_quiet_on_request(cache, capsys, monkeypatch):
+    """Issue #21: a cache miss says what is built, that it happens once, where it is kept, and
+    how long it took; a hit says nothing; RAIL_ENV_QUIET=1 silences it."""
+    monkeypatch.delenv("RAIL_ENV_QUIET", raising=False)
+    _cache.load_or_build("rail_modes", {"x": 3.0}, lambda: {"a": np.zeros(2)})
+    err = capsys.readouterr().err
+    assert "rail_env: building rail modes (first run only; cached in" in err and str(cache) in err
+    assert "rail modes: done in" in err
+    _cache.load_or_build("rail_modes", {"x": 3.0}, lambda: {"a": np.zeros(2)})
+    assert capsys.readouterr().err == ""
+    monkeypatch.setenv("RAIL_ENV_QUIET", "1")
+    _cache.load_or_build("rail_modes", {"x": 4.0}, lambda: {"a": np.zeros(2)})
+    assert capsys.readouterr().err == ""

@@ -20,7 +20,7 @@ LAYERS = ("base", "profiles", "contact", "fem", "mbs", "envs", "viz", "top")
 #: top-level modules and packages and their layer; the package's own __init__, the command line,
 #: its commands and the training helpers (SB3 runs, their reports and figures) sit above everything:
 #: they wire the layers together
-LAYER_OF = {"_validation": "base", "_lazy": "base", "_cache": "base", "_numba_cache": "base", "_ray": "base", "constants": "base", "units": "base",
+LAYER_OF = {"_validation": "base", "_lazy": "base", "_cache": "base", "_numba_cache": "base", "_ray": "base", "_progress": "base", "constants": "base", "units": "base",
             "profiles": "profiles", "contact": "contact", "fem": "fem", "mbs": "mbs", "envs": "envs",
             "viz": "viz", "training": "top", "studies": "top", "cli": "top", "commands": "top", "__init__": "top", "__main__": "top"}
 

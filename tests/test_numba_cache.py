@@ -49,3 +49,27 @@ def test_the_package_is_stamped_with_its_current_source():
 
     stamp = N.PACKAGE / "__pycache__" / N.STAMP
     assert stamp.read_text().strip() == N.kernel_source_hash()
+
+
+def test_an_empty_cache_is_recognised_for_the_first_run_note(tmp_path):
+    pkg = _tree(tmp_path)
+    assert N.is_empty(pkg, [pkg])
+    _cached(pkg)
+    assert not N.is_empty(pkg, [pkg])
+    assert N.heal(pkg, [pkg]) and N.is_empty(pkg, [pkg])  # cleared: the next run compiles
+
+
+def test_this_module_is_not_a_kernel_module():
+    """It names njit in its code; editing it must not clear the compiled kernels."""
+    import hashlib
+
+    assert N.kernel_source_hash() == N.kernel_source_hash()
+    text = N.Path(N.__file__).read_bytes()
+    assert b"njit" in text
+    h = hashlib.sha256()
+    for f in sorted(N.PACKAGE.rglob("*.py")):
+        body = f.read_bytes()
+        if b"njit" in body and f.name != "_numba_cache.py":
+            h.update(str(f.relative_to(N.PACKAGE)).encode())
+            h.update(body)
+    assert h.hexdigest() == N.kernel_source_hash()

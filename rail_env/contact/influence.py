@@ -35,11 +35,18 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.fft
 from numba import njit
 
 from rail_env import _validation as v
 from rail_env.contact.material import Material
+
+
+def _fft():
+    """``scipy.fft``, imported on first use: importing it costs ~0.5 s, and only the detailed
+    contact needs it."""
+    import scipy.fft
+
+    return scipy.fft
 
 
 def _F(u, v):
@@ -120,8 +127,8 @@ class InfluenceCoefficients:
 
     def convolve(self, kernel_fft: np.ndarray, field: np.ndarray) -> np.ndarray:
         """Linear (non-periodic) convolution of a (nx, ny) ``field`` with a padded kernel FFT."""
-        s = (2 * self.nx, 2 * self.ny)
-        return scipy.fft.irfft2(kernel_fft * scipy.fft.rfft2(field, s), s)[: self.nx, : self.ny]
+        s, fft = (2 * self.nx, 2 * self.ny), _fft()
+        return fft.irfft2(kernel_fft * fft.rfft2(field, s), s)[: self.nx, : self.ny]
 
     def normal_displacement(self, p: np.ndarray) -> np.ndarray:
         """Normal displacement difference (nx, ny) [m] from pressure p (nx, ny) [Pa] (eq. 33)."""
@@ -130,11 +137,11 @@ class InfluenceCoefficients:
     def tangential_displacement(self, tau: np.ndarray) -> np.ndarray:
         """Tangential displacement difference (2, nx, ny) [m] from traction (2, nx, ny) [Pa]
         (eq. 31–32)."""
-        s = (2 * self.nx, 2 * self.ny)
-        f1 = scipy.fft.rfft2(tau[0], s)
-        f2 = scipy.fft.rfft2(tau[1], s)
-        u1 = scipy.fft.irfft2(self.xx_fft * f1 + self.xy_fft * f2, s)[: self.nx, : self.ny]
-        u2 = scipy.fft.irfft2(self.xy_fft * f1 + self.yy_fft * f2, s)[: self.nx, : self.ny]
+        s, fft = (2 * self.nx, 2 * self.ny), _fft()
+        f1 = fft.rfft2(tau[0], s)
+        f2 = fft.rfft2(tau[1], s)
+        u1 = fft.irfft2(self.xx_fft * f1 + self.xy_fft * f2, s)[: self.nx, : self.ny]
+        u2 = fft.irfft2(self.xy_fft * f1 + self.yy_fft * f2, s)[: self.nx, : self.ny]
         return np.stack([u1, u2])
 
     def dense_normal(self) -> np.ndarray:
@@ -195,7 +202,7 @@ def _cached(nx: int, ny: int, dx: float, dy: float, E: float, nu: float) -> Infl
         t = np.ascontiguousarray(t)
         tables[name] = t
         t.setflags(write=False)
-        f = scipy.fft.rfft2(_pad_kernel(t, nx, ny))
+        f = _fft().rfft2(_pad_kernel(t, nx, ny))
         f.setflags(write=False)
         ffts[name + "_fft"] = f
     return InfluenceCoefficients(nx, ny, dx, dy, **tables, **ffts, E=E, nu=nu)

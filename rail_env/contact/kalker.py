@@ -28,7 +28,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.interpolate import CubicSpline
 
 from rail_env import _validation as v
 
@@ -73,6 +72,8 @@ def _table_cached(nu: float) -> np.ndarray:
     # spline of log C over log(a/b): columns 5 + 4m … 8 + 4m of row 1 + i hold the cubic
     # coefficients (highest power first) of coefficient m on the interval starting at node i;
     # the last node's columns hold the power-law extrapolation (0, 0, end slope, log C).
+    from scipy.interpolate import CubicSpline  # here, not at import: scipy.interpolate costs ~1 s
+
     lx = np.log(out[1:, 0])
     for m in range(4):
         ly = np.log(out[1:, 1 + m])

@@ -36,7 +36,6 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
 
 from rail_env._validation import choice, finite_scalar
 from rail_env.profiles import formats
@@ -144,6 +143,8 @@ class Profile:
     @cached_property
     def _spline(self):
         """C² cubic spline s -> (y, z)."""
+        from scipy.interpolate import make_interp_spline  # here, not at import: it costs ~0.5–1 s
+
         return make_interp_spline(self.s, np.column_stack([self.y, self.z]), k=3)
 
     @cached_property
