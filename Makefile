@@ -16,6 +16,9 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --upgrade pip
 	$(PY) -m pip install torch==2.13.0
 	$(PY) -m pip install -e ".[all]"
+	# the first run's one-time work (contact tables, numba kernels of the demo, envs, simulate),
+	# so that `make demo` and a first gym.make start warm
+	OPENBLAS_NUM_THREADS=1 $(VENV)/bin/rail-env warmup
 	touch $(STAMP)
 
 demo: $(STAMP)

@@ -23,6 +23,7 @@ COMMANDS = {
     "demo": ("demo", "short passive hunting run: writes a rerun recording and a PNG figure"),
     "train": ("train", "train a hunting controller with stable-baselines3"),
     "evaluate": ("evaluate", "evaluate a trained controller against the baselines"),
+    "warmup": ("warmup", "compile the kernels and build the tables a first run needs (make install runs it)"),
     "sweep": ("sweep", "parameter study on Ray: critical-speed map over vehicle parameters"),
     "tune": ("tune", "SB3 seeds and hyper-parameter sweeps as Ray Tune trials"),
 }

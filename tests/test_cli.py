@@ -68,3 +68,12 @@ def test_quantities_take_units_and_one_default_unit_per_kind(capsys):
     with pytest.raises(SystemExit):
         parser.parse_args(["simulate", "--speed", "3mm"])
     assert "quantity in km/h" in capsys.readouterr().err
+
+
+def test_warmup_runs_the_first_run_work(capsys):
+    """`rail-env warmup` (make install runs it) goes through each stage and says so."""
+    assert main(["warmup"]) == 0
+    captured = capsys.readouterr()
+    assert "warm-up done" in captured.out and "simulated" not in captured.out  # the demo's own print is kept quiet
+    for stage in ("the demo", "the batched vector env", "simulate"):
+        assert f"warm-up: {stage}" in captured.err
