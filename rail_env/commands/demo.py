@@ -47,7 +47,9 @@ def run(args) -> int:
                    control_hz=CONTROL_HZ, max_episode_steps=10**9)
     plant = env.unwrapped.batch.plant
     steps = max(1, round(duration * env.unwrapped.config.control_hz))
-    env = RerunRecorder(env, out / "demo.rrd", fields="front")
+    # the time series at 200 Hz, the contact fields at 50 Hz: smooth to watch, and a quarter of
+    # the fields' logging time, which is most of the demo's
+    env = RerunRecorder(env, out / "demo.rrd", fields="front", field_every=4)
     _, info = env.reset(seed=args.seed)
     keys = ("sim_time", "wheelset_lateral", "total_frictional_power", "y_over_q")
     hist = {k: [info[k]] for k in keys}

@@ -31,11 +31,13 @@ _SIDES = ("left", "right")
 class _Logging:
     """What both recorders share: the recorder, the continuing sim_time, one logging call."""
 
-    def _setup(self, path, spawn, url, fields, every, recorder):
+    def _setup(self, path, spawn, url, fields, every, recorder, field_every=1):
         if fields not in FIELD_SETS:
             raise ValueError(f"fields: must be one of {sorted(FIELD_SETS)}, got {fields!r}")
-        if not isinstance(every, int) or every < 1:
-            raise ValueError(f"every: must be an integer >= 1, got {every!r}")
+        for name, value in (("every", every), ("field_every", field_every)):
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
+        self.field_every = field_every
         self.contacts = FIELD_SETS[fields]
         if recorder is None:
             from rail_env.viz.rerun import Recorder
@@ -45,6 +47,7 @@ class _Logging:
         self.recorder = recorder
         self.every = every
         self._steps = 0
+        self._logged = 0  #: logged instants (the fields go with every field_every-th)
         self._t0 = 0.0  #: sim_time offset of the current episode [s]
         self._t_last = 0.0
 
@@ -65,7 +68,9 @@ class _Logging:
                                 frictional_power=info["frictional_power"],
                                 y_over_q=info["y_over_q"], action=action, reward=reward,
                                 step=self._steps)
-        if ok and self.contacts and hasattr(plant, "contact_fields"):
+        fields_now = self._logged % self.field_every == 0
+        self._logged += 1
+        if ok and fields_now and self.contacts and hasattr(plant, "contact_fields"):
             for (i, s), f in zip(self.contacts, plant.contact_fields(member, list(self.contacts))):
                 if f is not None:
                     self.recorder.log_contact_field(t, i, s, pressure=f["pressure"], traction=f["traction"],
@@ -82,6 +87,8 @@ class RerunRecorder(_Logging, gym.Wrapper):
         fields: contact fields to log: "paper" (default: wheelset 0, right wheel), "front",
             "all" or "none". Fields need a plant that provides ``contact_fields``.
         every: log every ``every``-th step (1 = all).
+        field_every: log the contact fields with every ``field_every``-th logged step (1 = all;
+            the fields are most of a recording's size and logging time).
         recorder: an existing ``rail_env.viz.rerun.Recorder`` instead of path/spawn/url.
 
     The ``sim_time`` timeline runs on across episodes (each episode starts where the previous
@@ -89,9 +96,9 @@ class RerunRecorder(_Logging, gym.Wrapper):
     """
 
     def __init__(self, env, path=None, *, spawn: bool = False, url: str | None = None,
-                 fields: str = "paper", every: int = 1, recorder=None):
+                 fields: str = "paper", every: int = 1, field_every: int = 1, recorder=None):
         gym.Wrapper.__init__(self, env)
-        self._setup(path, spawn, url, fields, every, recorder)
+        self._setup(path, spawn, url, fields, every, recorder, field_every)
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
@@ -120,12 +127,12 @@ class VectorRerunRecorder(_Logging, gym.vector.VectorWrapper):
     """
 
     def __init__(self, env, path=None, *, index: int = 0, spawn: bool = False, url: str | None = None,
-                 fields: str = "paper", every: int = 1, recorder=None):
+                 fields: str = "paper", every: int = 1, field_every: int = 1, recorder=None):
         gym.vector.VectorWrapper.__init__(self, env)
         if not 0 <= index < env.num_envs:
             raise ValueError(f"index: must lie in [0, {env.num_envs - 1}], got {index!r}")
         self.index = index
-        self._setup(path, spawn, url, fields, every, recorder)
+        self._setup(path, spawn, url, fields, every, recorder, field_every)
 
     def _member(self, info):
         i = self.index

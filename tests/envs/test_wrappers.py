@@ -37,6 +37,22 @@ def test_recorded_episode(double_plant, tmp_path):
 def test_bad_fields(double_plant, tmp_path):
     with pytest.raises(ValueError, match="fields"):
         RerunRecorder(HuntingEnv(), tmp_path / "x.rrd", fields="some")
+    with pytest.raises(ValueError, match="field_every"):
+        RerunRecorder(HuntingEnv(), tmp_path / "x.rrd", field_every=0)
+
+
+def test_fields_thinned_by_field_every(double_plant, tmp_path):
+    """field_every=3: the time series at every step, the fields with every third logged instant
+    (the reset and steps 3, 6)."""
+    path = tmp_path / "thin.rrd"
+    env = RerunRecorder(HuntingEnv(), path, fields="front", field_every=3)
+    env.reset(seed=0)
+    for _ in range(7):
+        env.step(np.zeros(4))
+    env.close()
+    data = read_rrd(path)
+    assert len(data["/timeseries/reward"]) == 7
+    assert [t for t, *_ in data["/contact/wheelset0/left/pressure_MPa"]] == pytest.approx([0.0, 0.03, 0.06])
 
 
 @needs_step
