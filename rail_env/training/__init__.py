@@ -25,7 +25,10 @@ One concept per module, every public name re-exported here (imported lazily):
 - :mod:`~rail_env.training.controllers` — baselines and a saved policy as controllers;
 - :mod:`~rail_env.training.evaluation` — held-out evaluation, its table, a rerun recording;
 - :mod:`~rail_env.training.figures` — learning curve and controller comparison;
-- :mod:`~rail_env.training.report` — the evaluation run behind ``rail-env evaluate``.
+- :mod:`~rail_env.training.report` — the evaluation run behind ``rail-env evaluate``;
+- :mod:`~rail_env.training.tuning` — SB3 runs as Ray Tune trials: seeds and sweeps, checkpointed,
+  resumable (the ``scale`` extra);
+- :mod:`~rail_env.training.rllib` — RLlib PPO on the native vector env (the ``scale`` extra).
 
 Needs the ``train`` extra (stable-baselines3, torch); the modules import it only when used.
 """
@@ -44,6 +47,13 @@ _NAMES = {
     "make_vec_env": "vec_env",
     "make_model": "models",
     "train": "run",
+    "load_model": "models",
+    "tune_sb3": "tuning",
+    "sb3_trial": "tuning",
+    "trial_space": "tuning",
+    "best_trial": "tuning",
+    "TUNE_METRICS": "tuning",
+    "TUNE_PARAMETERS": "tuning",
     "atomic_save": "files",
     "atomic_write_text": "files",
     "norm_path_of": "files",

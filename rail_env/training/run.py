@@ -21,11 +21,10 @@ from rail_env.training.models import load_model, make_model
 from rail_env.training.vec_env import make_vec_env
 
 
-def train(config: TrainConfig):
-    """Run one training (fresh, or continued from ``config.resume``); returns the model.
-
-    Writes into ``config.out`` the files listed in :mod:`rail_env.training`.
-    """
+def setup(config: TrainConfig):
+    """The run's model (new, or loaded from ``config.resume`` with its VecNormalize statistics),
+    its SB3 logger and the evaluation env; writes ``config.json``. Returns (model, eval_env,
+    fresh), ``fresh`` False for a resumed run (its step counter continues)."""
     import torch
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import VecNormalize
@@ -52,9 +51,18 @@ def train(config: TrainConfig):
         model = make_model(train_env, config)
         fresh = True
     model.set_logger(configure(str(config.out), ["stdout", "csv"] if config.verbose else ["csv"]))
+    return model, eval_env, fresh
+
+
+def train(config: TrainConfig):
+    """Run one training (fresh, or continued from ``config.resume``); returns the model.
+
+    Writes into ``config.out`` the files listed in :mod:`rail_env.training`.
+    """
+    model, eval_env, fresh = setup(config)
     model.learn(total_timesteps=config.total_timesteps, callback=_callbacks(config, eval_env),
                 progress_bar=config.progress_bar, reset_num_timesteps=fresh)
     save_run(model, config.out, "final_model")
-    train_env.close()
+    model.get_env().close()
     eval_env.close()
     return model
