@@ -41,13 +41,16 @@ def kernel_source_hash(package: Path = PACKAGE) -> str:
 
 
 def is_empty(package: Path = PACKAGE, roots: list[Path] | None = None) -> bool:
-    """Whether no kernel of the package is cached yet (a first run, or just cleared by `heal`)."""
+    """Whether no kernel of the package is cached yet (a first run, or just cleared by `heal`),
+    in the cache numba uses: $NUMBA_CACHE_DIR when set, else beside the sources."""
     roots = _cache_roots(package) if roots is None else roots
-    return not any(next(root.rglob("*.nbi"), None) for root in roots if root.exists())
+    active = roots[-1]
+    return not (active.exists() and next(active.rglob("*.nbi"), None) is not None)
 
 
 def heal(package: Path = PACKAGE, roots: list[Path] | None = None) -> bool:
-    """Clear the package's cached kernels if its kernel sources changed since the stamp; returns
+    """Clear the package's cached kernels in the cache this process uses ($NUMBA_CACHE_DIR when
+    set, else beside the sources) if its kernel sources changed since that cache's stamp; returns
     whether it cleared. Never raises for a read-only or missing cache (numba then compiles)."""
     roots = _cache_roots(package) if roots is None else roots
     digest = kernel_source_hash(package)
@@ -55,13 +58,15 @@ def heal(package: Path = PACKAGE, roots: list[Path] | None = None) -> bool:
     try:
         if stamp.exists() and stamp.read_text().strip() == digest:
             return False
-        for root in roots:
-            for pattern in ("*.nbi", "*.nbc"):
-                for f in root.rglob(pattern):
-                    try:
-                        f.unlink()
-                    except OSError:
-                        pass
+        # only the cache this process uses: the one beside the sources keeps its own stamp and is
+        # healed by a process that uses it (clearing it from a NUMBA_CACHE_DIR process would throw
+        # away another setup's valid kernels)
+        for pattern in ("*.nbi", "*.nbc"):
+            for f in roots[-1].rglob(pattern):
+                try:
+                    f.unlink()
+                except OSError:
+                    pass
         stamp.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=stamp.parent, prefix=f".{STAMP}.")
         with os.fdopen(fd, "w") as fh:

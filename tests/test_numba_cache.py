@@ -73,3 +73,17 @@ def test_this_module_is_not_a_kernel_module():
             h.update(str(f.relative_to(N.PACKAGE)).encode())
             h.update(body)
     assert h.hexdigest() == N.kernel_source_hash()
+
+
+def test_a_numba_cache_dir_process_leaves_the_cache_beside_the_sources_alone(tmp_path):
+    """A process with NUMBA_CACHE_DIR heals that cache only: the kernels beside the sources belong
+    to other processes, which check them against their own stamp."""
+    pkg = _tree(tmp_path)
+    _cached(pkg)
+    assert N.heal(pkg, [pkg])  # the package's own cache, stamped
+    _cached(pkg)
+    other = tmp_path / "numba_cache"
+    other.mkdir()
+    (other / "k.nbi").write_bytes(b"x")
+    assert N.heal(pkg, [pkg, other]) and not list(other.rglob("*.nbi"))
+    assert len(list(pkg.rglob("*.nbi"))) == 1 and not N.heal(pkg, [pkg])
