@@ -17,8 +17,15 @@ def finite_array(name: str, value, *, ndim: int | None = None, shape: tuple | No
     if value is None:
         raise ValueError(f"{name}: expected an array of numbers, got None")
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+        raw = np.asarray(value)
+        if raw.dtype.kind in "US":  # strings are not silently made numbers
+            raise TypeError
+        if raw.dtype.kind in "cb":  # nor complex values or booleans
+            raise ValueError(f"{name}: expected an array of real numbers, got {raw.dtype} values")
+        arr = np.asarray(raw, dtype=float)  # no copy of a float64 array: callers may write into it
+    except (TypeError, ValueError) as exc:
+        if str(exc).startswith(f"{name}:"):
+            raise
         raise ValueError(f"{name}: expected an array of numbers, got {type(value).__name__} {value!r:.80}") from None
     if ndim is not None and arr.ndim != ndim:
         raise ValueError(f"{name}: expected an array with {ndim} dimension(s), got shape {arr.shape}")
@@ -32,7 +39,10 @@ def finite_array(name: str, value, *, ndim: int | None = None, shape: tuple | No
 
 
 def finite_scalar(name: str, value) -> float:
-    """Return ``value`` as float; raise if it is not a finite number."""
+    """Return ``value`` as float; raise if it is not a finite number. Booleans and strings are not
+    numbers here: ``True`` for a speed or ``"0.3"`` for μ is a mistake to name, not to convert."""
+    if isinstance(value, (bool, np.bool_, str, bytes)) or np.iscomplexobj(value):
+        raise ValueError(f"{name}: expected a finite number, got {type(value).__name__} {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError):

@@ -5,12 +5,15 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS
+from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, MU
 from rail_env._validation import choice, in_range, non_negative, positive
 from rail_env.envs.task import ACTION_MODES, RewardWeights
 from rail_env.units import to_si
 
 OBSERVATIONS = ("sensors", "full")
+#: [km/h] running speeds of the task: from walking pace to beyond the paper's 410 km/h
+SPEED_KMH = (1.0, 600.0)
+#: [-] friction coefficients (rail_env.mbs.config.MU): 0.01 (oil, leaves) to 1
 
 
 class UnknownArgumentError(TypeError, ValueError):
@@ -47,31 +50,30 @@ class HuntingConfig:
         if unknown:
             raise UnknownArgumentError(f"RailEnv/Hunting-v0: unknown argument(s) {unknown}; "
                             f"allowed are {sorted(allowed)}")
-        mo = kwargs.pop("model_options", None) or {}
-        if not isinstance(mo, (dict, tuple)):
-            raise ValueError(f"model_options: expected a dict of model parameters, got {mo!r}")
-        mo = tuple(sorted(dict(mo).items()))
-        for key in ("speed_range_kmh", "mu_range", "damping_range"):
-            if kwargs.get(key) is not None:
-                kwargs[key] = tuple(float(v) for v in kwargs[key])
-        return cls(**kwargs, model_options=mo)
+        mo = kwargs.pop("model_options", None)
+        return cls(**kwargs, model_options=_model_options(mo))
 
     def __post_init__(self):
-        in_range("speed_kmh", self.speed_kmh, 0.0, 600.0, low_open=True)
-        in_range("mu", self.mu, 0.0, 1.0, low_open=True)
-        _check_range("speed_range_kmh", self.speed_range_kmh, 0.0, 600.0)
-        _check_range("mu_range", self.mu_range, 0.0, 1.0)
+        # each value checked and stored as the float it stands for (frozen: object.__setattr__),
+        # so a numpy scalar works like a float and nothing unconverted reaches the physics
+        numbers = {"speed_kmh": in_range("speed_kmh", self.speed_kmh, *SPEED_KMH),
+                   "mu": in_range("mu", self.mu, *MU),
+                   "control_hz": in_range("control_hz", self.control_hz, 1.0, 10_000.0),
+                   "disturbance": in_range("disturbance", self.disturbance, 0.0, 20e-3),
+                   "force_limit": positive("force_limit", self.force_limit),
+                   "torque_limit": positive("torque_limit", self.torque_limit),
+                   # ≥ 1 W: -P/P_ref must stay finite for any power the coach can produce
+                   "power_reference": in_range("power_reference", self.power_reference, 1.0, 1e9),
+                   "effort_weight": non_negative("effort_weight", self.effort_weight),
+                   "failure_penalty": non_negative("failure_penalty", self.failure_penalty),
+                   "speed_range_kmh": _pair("speed_range_kmh", self.speed_range_kmh, *SPEED_KMH, optional=True),
+                   "mu_range": _pair("mu_range", self.mu_range, *MU, optional=True),
+                   "damping_range": _pair("damping_range", self.damping_range, 0.0, 1e9)}
+        for name, value in numbers.items():
+            object.__setattr__(self, name, value)
         choice("contact", self.contact, CONTACT_MODELS)
         choice("action_mode", self.action_mode, ACTION_MODES)
         choice("observation", self.observation, OBSERVATIONS)
-        in_range("control_hz", self.control_hz, 1.0, 10_000.0)
-        in_range("disturbance", self.disturbance, 0.0, 20e-3)
-        positive("force_limit", self.force_limit)
-        _check_range("damping_range", self.damping_range, 0.0, 1e9)
-        positive("torque_limit", self.torque_limit)
-        positive("power_reference", self.power_reference)
-        non_negative("effort_weight", self.effort_weight)
-        non_negative("failure_penalty", self.failure_penalty)
 
     @property
     def control_period(self) -> float:
@@ -88,12 +90,30 @@ class HuntingConfig:
         return RewardWeights(self.power_reference, self.effort_weight, self.failure_penalty)
 
 
-def _check_range(name, value, low, high):
-    if value is None:
-        return
-    if len(value) != 2:
-        raise ValueError(f"{name}: expected (low, high), got {value!r}")
-    lo = in_range(f"{name}[0]", value[0], low, high, low_open=low == 0.0 and name != "damping_range")
+def _pair(name, value, low, high, *, optional=False):
+    """``(low, high)`` as two floats within [low, high], low ≤ high; None allowed if optional."""
+    if value is None and optional:
+        return None
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ValueError(f"{name}: expected a pair (low, high) of numbers in [{low}, {high}], got {value!r}")
+    lo = in_range(f"{name}[0]", value[0], low, high)
     hi = in_range(f"{name}[1]", value[1], low, high)
     if hi < lo:
         raise ValueError(f"{name}: expected low <= high, got {value!r}")
+    return (lo, hi)
+
+
+def _model_options(mo) -> tuple:
+    """``model_options`` (a dict, or (name, value) pairs, or None) as sorted (name, value) pairs."""
+    if mo is None:
+        return ()
+    if isinstance(mo, dict):
+        pairs = mo.items()
+    elif isinstance(mo, (tuple, list)) and all(isinstance(p, (tuple, list)) and len(p) == 2 for p in mo):
+        pairs = mo
+    else:
+        raise ValueError(f"model_options: expected a dict of model parameters (or (name, value) pairs), "
+                         f"got {mo!r:.80}")
+    if not all(isinstance(k, str) for k, _ in pairs):
+        raise ValueError(f"model_options: the names must be strings, got {[k for k, _ in pairs]!r:.80}")
+    return tuple(sorted(dict(pairs).items()))

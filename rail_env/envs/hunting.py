@@ -111,12 +111,12 @@ class HuntingEnv(gym.Env):
 
     ## Arguments
     ``gym.make("RailEnv/Hunting-v0", **kwargs)`` with:
-    ``speed_kmh=410.0`` (0, 600]; ``speed_range_kmh=None`` (lo, hi) km/h; ``mu=0.3`` (0, 1];
+    ``speed_kmh=410.0`` [1, 600]; ``speed_range_kmh=None`` (lo, hi) km/h; ``mu=0.3`` [0.01, 1];
     ``mu_range=None``; ``contact="fast"`` | ``"detailed"``; ``action_mode="yaw_damper"`` |
     ``"semi_active"`` | ``"suspension"``; ``observation="sensors"`` | ``"full"``;
     ``control_hz=100.0`` [1, 10000]; ``disturbance=4e-3`` [m] [0, 0.02]; ``force_limit=20e3``
     [N]; ``damping_range=(50e3, 5e6)`` [N s/m]; ``torque_limit=10e3`` [N m];
-    ``power_reference=50e3`` [W]; ``effort_weight=0.1``; ``failure_penalty=100.0``;
+    ``power_reference=50e3`` [W] [1, 1e9]; ``effort_weight=0.1``; ``failure_penalty=100.0``;
     ``model_options=None``: a dict of overrides for the rail_env.mbs model — any field of
     ``VehicleParameters`` or ``TrackParameters``, and ``dt``, ``creep``, ``fastsim_grid``,
     ``geometry`` of ``build_model`` (unknown names raise, listing the allowed ones).

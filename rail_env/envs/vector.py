@@ -16,13 +16,14 @@ from gymnasium.vector.utils import batch_space
 
 from rail_env._validation import finite_array
 from rail_env.envs import _mbs_plant, _plant, task
-from rail_env.envs.config import HuntingConfig
+from rail_env.envs.config import MU, SPEED_KMH, HuntingConfig
 from rail_env.units import to_si
 
 #: keys of ``reset(options=...)``
 RESET_OPTIONS = ("speed_kmh", "mu", "lateral", "yaw")
-#: their ranges: speed (0, 600] km/h, μ (0, 1], |lateral| ≤ 20 mm, |yaw| ≤ 20 mrad
-_OPTION_RANGE = {"speed_kmh": (0.0, 600.0), "mu": (0.0, 1.0), "lateral": (None, 0.02), "yaw": (None, 0.02)}
+#: their ranges: speed [1, 600] km/h and μ [0.01, 1] as the env's keywords, |lateral| ≤ 20 mm,
+#: |yaw| ≤ 20 mrad
+_OPTION_RANGE = {"speed_kmh": SPEED_KMH, "mu": MU, "lateral": (None, 0.02), "yaw": (None, 0.02)}
 
 
 class HuntingBatch:
@@ -60,9 +61,9 @@ class HuntingBatch:
         """Restart the members with ``mask`` (N,) bool from a randomised lateral disturbance."""
         idx = np.flatnonzero(mask)
         cfg = self.config
+        opts = _check_options(options, self.num_envs)  # checked even when no member restarts
         if len(idx) == 0:
             return
-        opts = _check_options(options, self.num_envs)
         lateral = np.zeros((self.num_envs, 4))
         for i in idx:  # member by member, so member i's draws do not depend on the batch size
             if cfg.speed_range_kmh is not None:
@@ -169,8 +170,8 @@ def _check_options(options, num_envs):
         lo, hi = _OPTION_RANGE[key]
         if lo is None and not np.all(np.abs(arr) <= hi):
             raise ValueError(f"options[{key!r}]: must lie in [-{hi}, {hi}], got {arr}")
-        if lo is not None and not np.all((arr > lo) & (arr <= hi)):
-            raise ValueError(f"options[{key!r}]: must lie in ({lo}, {hi}], got {arr}")
+        if lo is not None and not np.all((arr >= lo) & (arr <= hi)):
+            raise ValueError(f"options[{key!r}]: must lie in [{lo}, {hi}], got {arr}")
         out[key] = arr
     return out
 
@@ -203,7 +204,8 @@ class HuntingVectorEnv(VectorEnv):
       others go on, and the returned observation and info are the whole batch's.
 
     Args: ``num_envs`` (N ≥ 1), ``max_episode_steps``, ``autoreset_mode`` ("same_step" or
-    "next_step"), and every keyword argument of ``HuntingEnv``.
+    "next_step"; gymnasium's "SameStep", "NextStep" or the enum too), and every keyword argument of
+    ``HuntingEnv``.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
@@ -214,13 +216,15 @@ class HuntingVectorEnv(VectorEnv):
         if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, (bool, np.bool_)) or num_envs < 1:
             raise ValueError(f"num_envs: must be an integer >= 1, got {num_envs!r}")
         if max_episode_steps is not None and (not isinstance(max_episode_steps, (int, np.integer))
+                                              or isinstance(max_episode_steps, (bool, np.bool_))
                                               or max_episode_steps < 1):
             raise ValueError(f"max_episode_steps: must be an integer >= 1 or None, got {max_episode_steps!r}")
         if render_mode is not None:
             raise ValueError(f"render_mode: must be None (record with rail_env.viz.recording."
                              f"RerunRecorder instead), got {render_mode!r}")
         modes = {m: m for m in (AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP)}
-        modes.update({m.value: m for m in list(modes)})
+        modes.update({m.value: m for m in list(modes)})  # "SameStep", "NextStep"
+        modes.update({"same_step": AutoresetMode.SAME_STEP, "next_step": AutoresetMode.NEXT_STEP})
         if not isinstance(autoreset_mode, (str, AutoresetMode)) or autoreset_mode not in modes:
             raise ValueError(f"autoreset_mode: must be 'same_step' or 'next_step', got {autoreset_mode!r}")
         self.autoreset_mode = modes[autoreset_mode]

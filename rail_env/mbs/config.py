@@ -22,6 +22,9 @@ from rail_env.contact.element import DEFAULT_GRID
 CONTACT_MODELS = ("fast", "detailed")
 #: the integrator steps allowed [s]: RK4's stability limit on the contact modes (`integrators`)
 MIN_DT, MAX_DT = 1e-6, 1e-3
+#: [-] the wheel–rail friction coefficients accepted everywhere (env, simulate, parameters): below
+#: 0.01 the creep laws have no adhesion to describe
+MU = (0.01, 1.0)
 
 
 @dataclass(frozen=True)
@@ -47,21 +50,24 @@ class Defaults:
     output_interval: float = 1e-3  #: `simulate`'s output sample interval [s]
 
     def __post_init__(self):
+        numbers = {}
         for name in ("dt", "env_dt"):
-            step = v.finite_scalar(name, getattr(self, name))
+            step = numbers[name] = v.finite_scalar(name, getattr(self, name))
             if not MIN_DT <= step <= MAX_DT:
                 raise ValueError(f"{name}: must lie in [{MIN_DT}, {MAX_DT}] s, got {step}: above {MAX_DT} s the "
                                  "explicit RK4 step is outside the stability limit of the wheel–rail contact "
                                  "modes (rail_env.mbs.integrators: 2 ms diverges)")
-        v.in_range("mu", self.mu, 0.0, 2.0, low_open=True)
+        numbers.update(mu=v.in_range("mu", self.mu, *MU),
+                       merge_distance=v.non_negative("merge_distance", self.merge_distance),
+                       detailed_interval=v.in_range("detailed_interval", self.detailed_interval, 0.0, 0.1),
+                       detailed_grid=v.in_range("detailed_grid", self.detailed_grid, 1e-4, 5e-3),
+                       detailed_tol=v.in_range("detailed_tol", self.detailed_tol, 1e-12, 1e-2),
+                       output_interval=v.in_range("output_interval", self.output_interval, 1e-6, 1.0))
+        for name, value in numbers.items():  # stored as floats: a numeric string never gets through
+            object.__setattr__(self, name, value)
         v.choice("contact", self.contact, CONTACT_MODELS)
-        v.non_negative("merge_distance", self.merge_distance)
-        v.in_range("detailed_interval", self.detailed_interval, 0.0, 0.1)
-        v.in_range("detailed_grid", self.detailed_grid, 1e-4, 5e-3)
-        v.in_range("detailed_tol", self.detailed_tol, 1e-12, 1e-2)
-        v.in_range("output_interval", self.output_interval, 1e-6, 1.0)
 
 
 DEFAULTS = Defaults()
 
-__all__ = ["Defaults", "DEFAULTS", "CONTACT_MODELS", "MIN_DT", "MAX_DT"]
+__all__ = ["Defaults", "DEFAULTS", "CONTACT_MODELS", "MIN_DT", "MAX_DT", "MU"]

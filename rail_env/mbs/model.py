@@ -23,7 +23,7 @@ from rail_env.contact.fastsim import grid_constants
 from rail_env.contact.material import Material
 from rail_env.mbs import vehicle as _vehicle
 from rail_env.mbs.bodies import BOLSTER, DOF_NAMES, GROUND, RIGID6, TRACK3, WHEELSET
-from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, Defaults
+from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, MU, Defaults
 from rail_env.mbs.forces import actuators, bump_stop, friction_yaw, spring_damper, yaw_damper
 from rail_env.mbs.forces.creep import CREEP_LAWS
 from rail_env.contact.table import F_ANGLE, F_GAP, F_RADIUS, F_VALID
@@ -250,7 +250,10 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     v.choice("action_mode", action_mode, tuple(actuators.MODES))
     if detailed_every is None:
         detailed_every = max(1, round(cfg.detailed_interval / dt))
-    detailed_every = v.integer("detailed_every", detailed_every, 0, 1000)
+    detailed_every = v.integer("detailed_every", detailed_every, 0, 10**6)
+    if contact == "detailed" and (isinstance(geometry, dict) or (isinstance(geometry, str) and geometry == "synthetic")):
+        raise ValueError("geometry: the synthetic coned-tread table has no profiles, which the detailed contact "
+                         "solves on; use it with contact='fast', or give a BranchTable of real profiles")
     material = Material() if material is None else material
     if vehicle == "coach":
         topo = _vehicle.coach(p, t)
@@ -308,7 +311,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
         bound[n_q + d + 4] = 1e4
     if fastsim_grid is None:
         fastsim_grid = (4, 4) if creep == "hybrid" else (10, 10)
-    nx, ny = fastsim_grid
+    if isinstance(fastsim_grid, (str, bytes)) or not hasattr(fastsim_grid, "__len__") or len(fastsim_grid) != 2:
+        raise ValueError(f"fastsim_grid: expected (nx, ny), two integers in [1, 100], got {fastsim_grid!r}")
+    nx, ny = (v.integer(f"fastsim_grid[{k}]", n, 1, 100) for k, n in enumerate(fastsim_grid))
     # Nadal's limit for the steepest flange angle of the table (EN 14363 uses 0.8 in service;
     # the physical limit is the one that matters for a flag called "derailed")
     amax = float(np.max(np.abs(table[..., F_ANGLE][table[..., F_VALID] > 0.5])))
@@ -367,9 +372,10 @@ def static_state(model: Model, n: int = 1, *, speed: float, lateral: float = 0.0
     friction coefficient [-], a scalar or (N,) (default: the model's)."""
     n = int(v.in_range("n", n, 1, 1e7))
     speed = v.positive("speed", speed)
-    mu = np.broadcast_to(np.asarray(model.parameters.friction_coefficient if mu is None else mu, float), (n,)).copy()
-    if not np.all((mu > 0.0) & (mu <= 1.0)):
-        raise ValueError(f"mu: must lie in (0, 1], got {mu}")
+    mu = np.broadcast_to(v.finite_array("mu", model.parameters.friction_coefficient if mu is None else mu),
+                         (n,)).copy()
+    if not np.all((mu > 0.0) & (mu <= MU[1])):  # the model takes any μ > 0; users' calls ask MU
+        raise ValueError(f"mu: must lie in (0, {MU[1]}], got {mu}")
     a = model.arrays
     Q0 = model.static_wheel_load
     zt = 0.0 if model.track.rigid else -2 * Q0 / model.track.k_z

@@ -15,6 +15,8 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from rail_env import _validation as v
 from rail_env.constants import FRICTION_COEFFICIENT, GRAVITY, NOMINAL_WHEEL_RADIUS
 
@@ -22,17 +24,21 @@ _MB = "Manchester benchmark vehicle 1 (Iwnicki 1998)"
 
 
 def _check(obj) -> None:
-    """Every numeric field must be finite; masses, inertias and lengths > 0; stiffnesses,
-    dampings, torques and clearances >= 0. Raises ValueError naming the field."""
+    """Every float field must be a finite number (of any numeric type; stored as float); masses,
+    inertias and lengths > 0; stiffnesses, dampings, torques and clearances >= 0. A bool field
+    must be a bool. Raises ValueError naming the field."""
     for f in dataclasses.fields(obj):
-        val = getattr(obj, f.name)
-        if isinstance(val, bool) or not isinstance(val, (int, float)):
-            continue
-        name = f.name
-        if any(w in name for w in ("mass", "inertia", "radius", "semi_", "spacing", "height")):
-            v.positive(name, val)
-        else:
-            v.non_negative(name, val)
+        val, name = getattr(obj, f.name), f.name
+        if f.type in ("bool", bool):
+            if not isinstance(val, (bool, np.bool_)):
+                raise ValueError(f"{name}: expected True or False, got {val!r}")
+            object.__setattr__(obj, name, bool(val))
+        elif f.type in ("float", float):
+            if any(w in name for w in ("mass", "inertia", "radius", "semi_", "spacing", "height")):
+                x = v.positive(name, val)
+            else:
+                x = v.non_negative(name, val)
+            object.__setattr__(obj, name, x)
 
 
 @dataclass(frozen=True)
@@ -110,11 +116,17 @@ class VehicleParameters:
 
     def __post_init__(self):
         _check(self)
-        v.in_range("friction_coefficient", self.friction_coefficient, 0.0, 2.0, low_open=True)
+        # at most 1 as the env's mu and simulate's; the model itself takes any μ > 0 (the
+        # energy test runs at 1e-9: frictionless), the user-facing calls ask μ >= 0.01 (config.MU)
+        v.in_range("friction_coefficient", self.friction_coefficient, 0.0, 1.0, low_open=True)
         v.in_range("friction_stick_damping_ratio", self.friction_stick_damping_ratio, 0.0, 10.0)
         pts = self.bump_stop_curve
-        if len(pts) < 2 or any(len(p) != 2 for p in pts):
-            raise ValueError("bump_stop_curve: expected >= 2 (displacement, force) pairs")
+        if (isinstance(pts, (str, bytes)) or not hasattr(pts, "__len__") or len(pts) < 2
+                or any(not hasattr(p, "__len__") or len(p) != 2 for p in pts)):
+            raise ValueError(f"bump_stop_curve: expected >= 2 (displacement, force) pairs, got {pts!r:.80}")
+        for k, p in enumerate(pts):
+            v.finite_scalar(f"bump_stop_curve[{k}][0]", p[0])
+            v.finite_scalar(f"bump_stop_curve[{k}][1]", p[1])
         ys = [float(p[0]) for p in pts]
         fs = [float(p[1]) for p in pts]
         if any(b <= a for a, b in zip(ys, ys[1:])) or any(b < a for a, b in zip(fs, fs[1:])) or fs[0] < 0:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rail_env import _validation as v
+from rail_env.mbs.config import MU
 from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_YQ
 from rail_env.mbs.parameters import passive_hunting_parameters
 from rail_env.units import to_si
@@ -141,7 +142,7 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
         yaw = rng.uniform(-2e-4, 2e-4, size=(1, m.n_wheelsets))
         state = static_state(m, 1, speed=speed, lateral=kick, yaw=yaw, speed_rate=rate)
     if mu is not None:
-        state.mu = np.array([v.in_range("mu", mu, 0.0, 1.0, low_open=True)])
+        state.mu = np.array([v.in_range("mu", mu, *MU)])
     n_t = int(math.ceil(duration / (n_sub * m.dt))) + 1
     a = m.arrays
     ws_y = [m.dof_index(f"wheelset{k}", "y") for k in range(m.n_wheelsets)]

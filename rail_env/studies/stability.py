@@ -31,12 +31,13 @@ from pathlib import Path
 import numpy as np
 
 from rail_env import _validation as v
+from rail_env.mbs.config import MU
 from rail_env.studies.runner import RECORD_KEYS, StudyPointError, sweep
 
 #: grid names with their own meaning (the VehicleParameters fields are allowed too)
 MAP_PARAMETERS = {"conicity": "[-] coned tread of this conicity (0, 0.6]",
                   "yaw_damper": "[N s/m] yaw-damper coefficient per damper, 0 = none, [0, 1e8]",
-                  "mu": "[-] wheel-rail friction coefficient (0, 1]"}
+                  "mu": "[-] wheel-rail friction coefficient [0.01, 1]"}
 
 
 def _vehicle_fields() -> dict[str, dataclasses.Field]:
@@ -79,7 +80,7 @@ def critical_speed_point(*, method: str = "run_down", start_kmh: float = 410.0, 
     if "conicity" in parameters:
         options["geometry"] = {"conicity": v.in_range("conicity", parameters["conicity"], 0.0, 0.6, low_open=True)}
     if "mu" in parameters:
-        options["mu"] = v.in_range("mu", parameters["mu"], 0.0, 1.0, low_open=True)
+        options["mu"] = v.in_range("mu", parameters["mu"], *MU)
     res = critical_speed(method, start_kmh=start_kmh, end_kmh=end_kmh, rate_kmh_s=rate_kmh_s, threshold=threshold,
                          parameters=passive_hunting_parameters(**vehicle), **options)
     run = res.details.get("result")

@@ -121,7 +121,7 @@ def test_reset_options_must_be_a_dict(double_plant):
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    ({"speed_kmh": -5}, r"speed_kmh: must lie in \(0.0, 600.0\]"),
+    ({"speed_kmh": -5}, r"speed_kmh: must lie in \[1.0, 600.0\]"),
     ({"contact": "exact"}, r"contact: must be one of \['detailed', 'fast'\]"),
     ({"action_mode": "throttle"}, "action_mode: must be one of"),
     ({"observation": "pixels"}, "observation: must be one of"),
@@ -141,7 +141,7 @@ def test_reset_options(double_plant):
     np.testing.assert_array_equal(info["wheelset_lateral"], [1e-3, 0, 0, -1e-3])
     with pytest.raises(ValueError, match="allowed are"):
         env.reset(options={"sped": 1})
-    with pytest.raises(ValueError, match=r"options\['speed_kmh'\]: must lie in \(0.0, 600.0\]"):
+    with pytest.raises(ValueError, match=r"options\[.speed_kmh.\]: must lie in \[1.0, 600.0\]"):
         env.reset(options={"speed_kmh": -3.0})
     with pytest.raises(ValueError, match=r"options\['lateral'\]: must lie in \[-0.02, 0.02\]"):
         env.reset(options={"lateral": [0.0, 0.1, 0.0, 0.0]})

@@ -100,7 +100,7 @@ def test_solves_continue_across_steps_and_restart_after_a_reset(detailed_hunting
 
 
 def test_detailed_options_are_validated(hunting_coach):
-    for bad in (-1, 2.5, 10_000):
+    for bad in (-1, 2.5, 10**7):
         with pytest.raises(ValueError, match="detailed_every"):
             build_model(hunting_coach.parameters, contact="detailed", detailed_every=bad)
     with pytest.raises(ValueError, match="detailed_grid"):
@@ -134,9 +134,11 @@ def test_one_frozen_config_holds_the_defaults():
     m = build_model(geometry="synthetic")
     assert (m.dt, m.contact, m.detailed_every, m.detailed_tol) == (DEFAULTS.dt, "fast", 4, DEFAULTS.detailed_tol)
     cfg = dc.replace(DEFAULTS, dt=1e-3, contact="detailed", detailed_interval=4e-3)
-    m = build_model(geometry="synthetic", config=cfg)
+    m = build_model(config=cfg)  # the detailed contact needs real profiles: S1002/UIC60
     assert (m.dt, m.contact, m.detailed_every) == (1e-3, "detailed", 4) and m.config == cfg
-    assert build_model(geometry="synthetic", config=cfg, dt=5e-4).detailed_every == 8  # keyword wins
+    assert build_model(config=cfg, dt=5e-4).detailed_every == 8  # keyword wins
+    with pytest.raises(ValueError, match="geometry: the synthetic"):
+        build_model(geometry="synthetic", config=cfg)
     assert HuntingConfig().mu == DEFAULTS.mu == m.parameters.friction_coefficient
     with pytest.raises(ValueError, match="detailed_tol"):
         Defaults(detailed_tol=0.5)
