@@ -23,7 +23,7 @@ def finite_array(name: str, value, *, ndim: int | None = None, shape: tuple | No
         if raw.dtype.kind in "cb":  # nor complex values or booleans
             raise ValueError(f"{name}: expected an array of real numbers, got {raw.dtype} values")
         arr = np.asarray(raw, dtype=float)  # no copy of a float64 array: callers may write into it
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         if str(exc).startswith(f"{name}:"):
             raise
         raise ValueError(f"{name}: expected an array of numbers, got {type(value).__name__} {value!r:.80}") from None
@@ -38,6 +38,18 @@ def finite_array(name: str, value, *, ndim: int | None = None, shape: tuple | No
     return arr
 
 
+def sequence(name: str, value, length: int | None = None, what: str = "values") -> list:
+    """``value`` as a list if it is an ordered sequence (list, tuple, range, an array of at least
+    one dimension: its rows) of
+    ``length`` items (any length if None); raise naming ``name`` otherwise (sets and dicts have
+    no order to rely on, a string is not a sequence of values here)."""
+    ok = isinstance(value, (list, tuple, range)) or (isinstance(value, np.ndarray) and value.ndim >= 1)
+    if not ok or (length is not None and len(value) != length):
+        n = f"{length} " if length is not None else ""
+        raise ValueError(f"{name}: expected a sequence of {n}{what}, got {value!r:.80}")
+    return list(value)
+
+
 def finite_scalar(name: str, value) -> float:
     """Return ``value`` as float; raise if it is not a finite number. Booleans and strings are not
     numbers here: ``True`` for a speed or ``"0.3"`` for μ is a mistake to name, not to convert."""
@@ -45,8 +57,8 @@ def finite_scalar(name: str, value) -> float:
         raise ValueError(f"{name}: expected a finite number, got {type(value).__name__} {value!r}")
     try:
         x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a finite number, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name}: expected a finite number, got {value!r:.80}") from None
     if not math.isfinite(x):
         raise ValueError(f"{name}: must be finite, got {x}")
     return x

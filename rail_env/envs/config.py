@@ -6,7 +6,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, MU
-from rail_env._validation import choice, in_range, non_negative, positive
+from rail_env._validation import choice, in_range, non_negative, positive, sequence
 from rail_env.envs.task import ACTION_MODES, RewardWeights
 from rail_env.units import to_si
 
@@ -94,8 +94,7 @@ def _pair(name, value, low, high, *, optional=False):
     """``(low, high)`` as two floats within [low, high], low ≤ high; None allowed if optional."""
     if value is None and optional:
         return None
-    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
-        raise ValueError(f"{name}: expected a pair (low, high) of numbers in [{low}, {high}], got {value!r}")
+    value = sequence(name, value, 2, f"numbers (low, high) in [{low}, {high}]")
     lo = in_range(f"{name}[0]", value[0], low, high)
     hi = in_range(f"{name}[1]", value[1], low, high)
     if hi < lo:
@@ -114,6 +113,10 @@ def _model_options(mo) -> tuple:
     else:
         raise ValueError(f"model_options: expected a dict of model parameters (or (name, value) pairs), "
                          f"got {mo!r:.80}")
-    if not all(isinstance(k, str) for k, _ in pairs):
-        raise ValueError(f"model_options: the names must be strings, got {[k for k, _ in pairs]!r:.80}")
+    names = [k for k, _ in pairs]
+    if not all(isinstance(k, str) for k in names):
+        raise ValueError(f"model_options: the names must be strings, got {names!r:.80}")
+    repeated = sorted({k for k in names if names.count(k) > 1})
+    if repeated:
+        raise ValueError(f"model_options: {repeated} given more than once")
     return tuple(sorted(dict(pairs).items()))

@@ -311,9 +311,8 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
         bound[n_q + d + 4] = 1e4
     if fastsim_grid is None:
         fastsim_grid = (4, 4) if creep == "hybrid" else (10, 10)
-    if isinstance(fastsim_grid, (str, bytes)) or not hasattr(fastsim_grid, "__len__") or len(fastsim_grid) != 2:
-        raise ValueError(f"fastsim_grid: expected (nx, ny), two integers in [1, 100], got {fastsim_grid!r}")
-    nx, ny = (v.integer(f"fastsim_grid[{k}]", n, 1, 100) for k, n in enumerate(fastsim_grid))
+    grid = v.sequence("fastsim_grid", fastsim_grid, 2, "integers (nx, ny) in [1, 100]")
+    nx, ny = (v.integer(f"fastsim_grid[{k}]", n, 1, 100) for k, n in enumerate(grid))
     # Nadal's limit for the steepest flange angle of the table (EN 14363 uses 0.8 in service;
     # the physical limit is the one that matters for a flag called "derailed")
     amax = float(np.max(np.abs(table[..., F_ANGLE][table[..., F_VALID] > 0.5])))

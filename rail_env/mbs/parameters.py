@@ -120,11 +120,11 @@ class VehicleParameters:
         # energy test runs at 1e-9: frictionless), the user-facing calls ask μ >= 0.01 (config.MU)
         v.in_range("friction_coefficient", self.friction_coefficient, 0.0, 1.0, low_open=True)
         v.in_range("friction_stick_damping_ratio", self.friction_stick_damping_ratio, 0.0, 10.0)
-        pts = self.bump_stop_curve
-        if (isinstance(pts, (str, bytes)) or not hasattr(pts, "__len__") or len(pts) < 2
-                or any(not hasattr(p, "__len__") or len(p) != 2 for p in pts)):
+        pts = v.sequence("bump_stop_curve", self.bump_stop_curve, None, "(displacement, force) pairs")
+        if len(pts) < 2:
             raise ValueError(f"bump_stop_curve: expected >= 2 (displacement, force) pairs, got {pts!r:.80}")
         for k, p in enumerate(pts):
+            p = v.sequence(f"bump_stop_curve[{k}]", p, 2, "numbers (displacement, force)")
             v.finite_scalar(f"bump_stop_curve[{k}][0]", p[0])
             v.finite_scalar(f"bump_stop_curve[{k}][1]", p[1])
         ys = [float(p[0]) for p in pts]
