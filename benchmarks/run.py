@@ -1,6 +1,8 @@
 """Run every ``benchmarks/bench_*.py`` module and write ``benchmarks/results.md``.
 
-Usage: ``python benchmarks/run.py [name ...]`` (names like ``contact`` select bench_contact.py).
+Usage: ``python benchmarks/run.py [name ...]`` (names like ``contact`` select bench_contact.py;
+``ray`` selects bench_ray.py, RLlib's sampling with 1 and 2 env runners, which needs the ``scale``
+extra and a loopback-only network namespace for Ray, see tests/ray_isolation.py).
 The table is printed and written atomically, so an interrupted run never leaves a broken file.
 """
 
