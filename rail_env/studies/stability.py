@@ -55,9 +55,9 @@ def check_map_parameters(names) -> None:
                          f"fields of VehicleParameters ({', '.join(sorted(_vehicle_fields()))})")
 
 
-def critical_speed_point(*, method: str = "run_down", start_kmh: float = 410.0, end_kmh: float = 100.0,
-                         rate_kmh_s: float = -10.0, threshold: float = 0.5e-3, contact: str = "fast",
-                         dt: float | None = None, **parameters) -> dict:
+def critical_speed_point(*, method: str = "run_down", model: str = "rigid", start_kmh: float = 410.0,
+                         end_kmh: float = 100.0, rate_kmh_s: float = -10.0, threshold: float = 0.5e-3,
+                         contact: str = "fast", dt: float | None = None, **parameters) -> dict:
     """One point of a map: the critical speed of the coach with ``parameters`` (module docstring).
 
     Returns ``{"critical_speed_kmh": v, "bound": b}``: v [km/h] is `critical_speed`'s answer (nan
@@ -71,7 +71,7 @@ def critical_speed_point(*, method: str = "run_down", start_kmh: float = 410.0, 
     check_map_parameters(parameters)
     fields = _vehicle_fields()
     vehicle = {k: float(val) for k, val in parameters.items() if k in fields}
-    options = {"contact": contact}
+    options = {"contact": contact, "model": _check_model(model)}
     if dt is not None:
         options["dt"] = dt
     if "yaw_damper" in parameters:
@@ -95,23 +95,36 @@ def critical_speed_point(*, method: str = "run_down", start_kmh: float = 410.0, 
     return {"critical_speed_kmh": float(res.speed_kmh), "bound": bound}
 
 
-def critical_speed_map(grid, *, method: str = "run_down", address: str | None = None, out=None, resume: bool = False,
-                       num_cpus: int | None = None, progress: bool = True, **options) -> list[dict]:
+def _check_model(model: str) -> str:
+    from rail_env.mbs.simulation import MODELS
+
+    v.choice("model", model, MODELS)
+    if model == "elastic":  # refused before any point runs, not once per point
+        raise NotImplementedError("model='elastic' (elastic wheelsets and track in the coach) is the subject of a "
+                                  "later issue; maps run on model='rigid'")
+    return model
+
+
+def critical_speed_map(grid, *, method: str = "run_down", model: str = "rigid", address: str | None = None,
+                       out=None, resume: bool = False, num_cpus: int | None = None, progress: bool = True,
+                       **options) -> list[dict]:
     """The critical speed at every point of ``grid`` (names in the module docstring), on Ray.
 
-    options go to `critical_speed_point` (``start_kmh``, ``end_kmh``, ``rate_kmh_s``,
-    ``threshold``, ``contact``, ``dt``); address, out, resume, num_cpus and progress to `sweep`,
-    whose records this returns (``result`` = `critical_speed_point`'s dict).
+    model: "rigid" (rigid wheelsets on the simple track; "elastic" is a later issue). options go
+    to `critical_speed_point` (``start_kmh``, ``end_kmh``, ``rate_kmh_s``, ``threshold``,
+    ``contact``, ``dt``); address, out, resume, num_cpus and progress to `sweep`, whose records
+    this returns (``result`` = `critical_speed_point`'s dict).
     """
     from rail_env.mbs.scenarios import METHODS
 
     v.choice("method", method, METHODS)
+    _check_model(model)
     check_map_parameters(list(grid))
     allowed = {"start_kmh", "end_kmh", "rate_kmh_s", "threshold", "contact", "dt"}
     unknown = set(options) - allowed
     if unknown:
         raise ValueError(f"options: unknown {sorted(unknown)}; allowed are {sorted(allowed)}")
-    fn = functools.partial(critical_speed_point, method=method, **options)
+    fn = functools.partial(critical_speed_point, method=method, model=model, **options)
     return sweep(fn, grid, address=address, out=out, resume=resume, num_cpus=num_cpus, progress=progress)
 
 

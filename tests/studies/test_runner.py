@@ -77,6 +77,10 @@ def test_map_parameters_are_checked_before_any_work():
         critical_speed_point(conicity=0.9)
     with pytest.raises(ValueError, match="yaw_damper"):
         critical_speed_point(yaw_damper=-1.0)
+    with pytest.raises(ValueError, match="model"):
+        critical_speed_map({"mu": [0.2]}, model="flexible")
+    with pytest.raises(NotImplementedError, match="elastic"):
+        critical_speed_map({"mu": [0.2]}, model="elastic")
 
 
 def test_map_figure_draws_one_and_two_parameters(tmp_path):
