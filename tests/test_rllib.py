@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 MAX_STEPS = 25  #: episode time limit of the tiny run, so that episodes finish within one iteration
 
 CHILD = textwrap.dedent("""
-    import json, sys
+    import json, sys, time
     import numpy as np
     sys.path.insert(0, sys.argv[1] + "/training")
     import rllib_ppo
@@ -61,11 +61,17 @@ CHILD = textwrap.dedent("""
     algo.stop()
     restored = Algorithm.from_checkpoint(out + "/checkpoint")
     back = weights(restored)
-    runner_w = restored.env_runner_group.foreach_env_runner(
-        lambda r: {k: np.asarray(v).tolist() for k, v in r.module.get_state().items()}, local_env_runner=False)[0]
+    # RLlib pushes the restored weights to the env runners without waiting (sync_weights'
+    # timeout 0): poll until they arrive, up to 30 s
+    deadline, runner_same = time.monotonic() + 30.0, False
+    while not runner_same and time.monotonic() < deadline:
+        runner_w = restored.env_runner_group.foreach_env_runner(
+            lambda r: {k: np.asarray(v).tolist() for k, v in r.module.get_state().items()}, local_env_runner=False)[0]
+        runner_same = all(runner_w[k] == back[k] for k in runner_w) and len(runner_w) > 0
+        if not runner_same:
+            time.sleep(0.5)
     report = {"envs": envs, "summary": R.result_summary(result), "iteration": restored.iteration,
-              "same_weights": trained == back, "n_weights": len(trained),
-              "runner_same": all(runner_w[k] == back[k] for k in runner_w) and len(runner_w) > 0}
+              "same_weights": trained == back, "n_weights": len(trained), "runner_same": runner_same}
     restored.stop()
     print("REPORT " + json.dumps(report))
 """ % MAX_STEPS)
