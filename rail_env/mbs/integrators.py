@@ -59,10 +59,12 @@ NON_FINITE, OUT_OF_BOUNDS, NADAL, FLANGE_CLIMB = 1, 2, 3, 4
 
 
 @njit(cache=True, inline="always")
-def rk4_step(A, y, V, Vdot, u, mu, hq, hw, dt, k1, k2, k3, k4, yt, w, e_fric, start):
+def rk4_step(A, y, V, Vdot, u, mu, hq, hw, dt, k1, k2, k3, k4, yt, w, e_fric, start, k1_ready=False):
     """One RK4 step of length dt [s] in place on y; adds the frictional energy of the step
     (RK-weighted) per wheel into e_fric (n_ws, 2) [J]; copies the per-wheel outputs at the start
-    of the step into ``start`` (n_ws, 2, N_OUT)."""
+    of the step into ``start`` (n_ws, 2, N_OUT). ``k1_ready``: k1 and the outputs in w already
+    hold the right-hand side at (y, V, Vdot) (`_advance_one`'s end-state evaluation), so stage 0
+    reuses them instead of evaluating it again (the same numbers: the trajectory keeps its bits)."""
     n = y.shape[0]
     # one call site of the right-hand side (it is inlined): stages c = 0, ½, ½, 1
     for stage in range(4):
@@ -86,7 +88,8 @@ def rk4_step(A, y, V, Vdot, u, mu, hq, hw, dt, k1, k2, k3, k4, yt, w, e_fric, st
                 yt[i] = y[i] + dt * k3[i]
             k = k4
             c = 1.0
-        rhs_inline(A, yt, V + c * dt * Vdot, Vdot, u, mu, hq, hw, k, w)
+        if stage != 0 or not k1_ready:
+            rhs_inline(A, yt, V + c * dt * Vdot, Vdot, u, mu, hq, hw, k, w)
         if stage == 0:  # (element-wise: a slice assignment may allocate, and the loop runs without NRT)
             wh = w[1]
             for i in range(wh.shape[0]):
@@ -115,9 +118,11 @@ def _acc_power(wheel, h, e):
 # into a flagged member, instead of a ZeroDivisionError that would stop the whole batch.
 @njit(cache=True, _nrt=False, error_model="numpy")
 def _substeps(A, y, t, speed, rate, u, mu, hq, hw, n_sub, dt, timer, flags, k1, k2, k3, k4, yt, y0, w,
-              start, e_fric):
+              start, e_fric, k1_ready=False):
     """The ``n_sub`` steps of `_advance_one` on preallocated scratch (k1..k4, yt, y0 (n_y,), w the
-    `_work` tuple, start (n_ws, 2, N_OUT), e_fric (n_ws, 2)); returns the number of steps done."""
+    `_work` tuple, start (n_ws, 2, N_OUT), e_fric (n_ws, 2)); returns the number of steps done.
+    ``k1_ready``: k1 and w hold the right-hand side at the current state with V = max(speed,
+    V_MIN) and rate (see `rk4_step`)."""
     n_y = y.shape[0]
     n_fr0 = 2 * A.n_q + A.n_yd
     done = 0
@@ -134,7 +139,8 @@ def _substeps(A, y, t, speed, rate, u, mu, hq, hw, n_sub, dt, timer, flags, k1, 
         n_in = int(np.ceil(A.creep_rate * dt / (1.5 * max(V, V_MIN))))
         h = dt / n_in
         for j in range(n_in):
-            rk4_step(A, y, V + j * h * Vd, Vd, u, mu, hq, hw, h, k1, k2, k3, k4, yt, w, e_fric, start)
+            reuse = k1_ready and s == 0 and j == 0 and Vd == rate[0]
+            rk4_step(A, y, V + j * h * Vd, Vd, u, mu, hq, hw, h, k1, k2, k3, k4, yt, w, e_fric, start, reuse)
         project(A, y[n_fr0:])
         bad = 0
         for i in range(n_y):
@@ -206,9 +212,10 @@ class Outputs(NamedTuple):
 
 
 @njit(cache=True, error_model="numpy")
-def _advance_one(A, B, O, m, n_sub, dt, scratch):
+def _advance_one(A, B, O, m, n_sub, dt, scratch, k1_ready=False):
     """Advance member m of the `Members` B by n_sub steps, its outputs into the `Outputs` O;
-    scratch from `_scratch`."""
+    scratch from `_scratch`. ``k1_ready``: the scratch still holds this member's end-state
+    right-hand side of the previous call, nothing having changed since (`advance_recorded`)."""
     k, w, start, e_fric = scratch
     for i in range(e_fric.shape[0]):
         for j in range(e_fric.shape[1]):
@@ -221,7 +228,7 @@ def _advance_one(A, B, O, m, n_sub, dt, scratch):
     hq = B.hq[m]
     hw = B.hw[m]
     done = _substeps(A, y, B.t[m:m + 1], speed, rate, u, mu, hq, hw, n_sub, dt, B.timer[m], B.flags[m], k[0], k[1],
-                     k[2], k[3], k[4], k[5], w, start, e_fric)
+                     k[2], k[3], k[4], k[5], w, start, e_fric, k1_ready)
     # outputs at the end state
     k1 = k[0]
     rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, hq, hw, k1, w)
@@ -279,7 +286,9 @@ def advance_recorded(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec
                 np.zeros((1, A.n_q)), rec_power[:1])
     for i in range(n_out):
         O = Outputs(rec_wheel[i:i + 1], O.branch, rec_stroke[i:i + 1], O.force, O.acc, rec_power[i:i + 1])
-        _advance_one(A, B, O, 0, 0 if i == 0 else n_sub, dt, scratch)
+        # from the second sample on, the first stage of the interval is the previous sample's
+        # end-state evaluation: reused, so recording costs no extra right-hand side
+        _advance_one(A, B, O, 0, 0 if i == 0 else n_sub, dt, scratch, i > 0)
         rec_t[i] = B.t[0]
         rec_v[i] = B.speed[0]
         rec_y[i] = B.y[0]
