@@ -82,7 +82,9 @@ def test_arguments_are_checked_before_ray_is_imported():
 
     with pytest.raises(ValueError, match="autoreset_mode.*NextStep"):
         R.env_config_with_next_step({"autoreset_mode": "SameStep"})
-    assert R.env_config_with_next_step({"speed_kmh": 380}) == {"speed_kmh": 380, "autoreset_mode": "NextStep"}
+    assert R.env_config_with_next_step({"speed_kmh": 380}) == {"speed_kmh": 380, "autoreset_mode": "NextStep",
+                                                                "info": "minimal"}
+    assert R.env_config_with_next_step({"info": "full"})["info"] == "full"  # the user's choice stands
     with pytest.raises(ValueError, match="num_envs_per_env_runner"):
         R.env_config_with_next_step({"num_envs": 4})
     with pytest.raises(ValueError, match=r"minibatch_size: must lie in \[1, train_batch_size = 256\]"):

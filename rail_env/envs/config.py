@@ -11,6 +11,9 @@ from rail_env.envs.task import ACTION_MODES, RewardWeights
 from rail_env.units import to_si
 
 OBSERVATIONS = ("sensors", "full")
+#: ``info="minimal"``: the per-member scalars only (what training reads); "full" adds the per-wheel
+#: arrays (forces, powers, Y/Q, displacements) that evaluation and the recorders need
+INFO_LEVELS = ("full", "minimal")
 #: [km/h] running speeds of the task: from walking pace to beyond the paper's 410 km/h
 SPEED_KMH = (1.0, 600.0)
 #: [-] friction coefficients (rail_env.mbs.config.MU): 0.01 (oil, leaves) to 1
@@ -41,6 +44,7 @@ class HuntingConfig:
     effort_weight: float = 0.1  #: [-] weight of the actuator-effort term
     failure_penalty: float = 100.0  #: [-] reward paid once on derailment or divergence
     model_options: tuple = ()  #: sorted (name, value) pairs for the rail_env.mbs model builder
+    info: str = "full"  #: "full" or "minimal" (INFO_LEVELS): which diagnostics the info dict holds
 
     @classmethod
     def from_kwargs(cls, **kwargs) -> "HuntingConfig":
@@ -74,6 +78,7 @@ class HuntingConfig:
         choice("contact", self.contact, CONTACT_MODELS)
         choice("action_mode", self.action_mode, ACTION_MODES)
         choice("observation", self.observation, OBSERVATIONS)
+        choice("info", self.info, INFO_LEVELS)
 
     @property
     def control_period(self) -> float:

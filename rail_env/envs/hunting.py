@@ -107,7 +107,10 @@ class HuntingEnv(gym.Env):
     (4,) [m] relative to the track centre line; ``hunting_amplitude`` (4,) [m], half the
     peak-to-peak wheelset lateral displacement over the last 0.5 s; ``action_effort`` mean(u²);
     solver flags ``derailed``, ``diverged``, ``converged`` (every contact solve converged).
-    The read-outs of a diverged step are zeroed, never NaN.
+    The read-outs of a diverged step are zeroed, never NaN. ``info="minimal"`` keeps only the
+    per-member ``sim_time``, ``speed``, ``mu``, ``total_frictional_power``,
+    ``hunting_amplitude``, ``derailed``, ``diverged``, ``converged`` (what training reads: the
+    per-wheel arrays are most of the info's cost, and an RLlib env runner ships it every step).
 
     ## Arguments
     ``gym.make("RailEnv/Hunting-v0", **kwargs)`` with:
@@ -119,7 +122,8 @@ class HuntingEnv(gym.Env):
     ``power_reference=50e3`` [W] [1, 1e9]; ``effort_weight=0.1``; ``failure_penalty=100.0``;
     ``model_options=None``: a dict of overrides for the rail_env.mbs model — any field of
     ``VehicleParameters`` or ``TrackParameters``, and ``dt``, ``creep``, ``fastsim_grid``,
-    ``geometry`` of ``build_model`` (unknown names raise, listing the allowed ones).
+    ``geometry`` of ``build_model`` (unknown names raise, listing the allowed ones);
+    ``info="full"`` | ``"minimal"`` (see Info).
     Unknown names raise ``UnknownArgumentError`` (a TypeError and a ValueError) listing the
     allowed ones; values out of range raise ValueError naming the range.
     The vector version, ``gym.make_vec("RailEnv/Hunting-v0", num_envs=N)``, is

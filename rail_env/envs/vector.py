@@ -19,6 +19,9 @@ from rail_env.envs import _mbs_plant, _plant, task
 from rail_env.envs.config import MU, SPEED_KMH, HuntingConfig
 from rail_env.units import to_si
 
+#: the info keys of ``info="minimal"`` (per member: scalars, or the (4,) hunting amplitudes)
+MINIMAL_INFO = ("sim_time", "speed", "mu", "total_frictional_power", "hunting_amplitude", "derailed", "diverged",
+                "converged")
 #: keys of ``reset(options=...)``
 RESET_OPTIONS = ("speed_kmh", "mu", "lateral", "yaw")
 #: their ranges: speed [1, 600] km/h and μ [0.01, 1] as the env's keywords, |lateral| ≤ 20 mm,
@@ -112,10 +115,17 @@ class HuntingBatch:
         return task.observe(sensors)
 
     def info(self) -> dict[str, np.ndarray]:
-        """Per-member diagnostics, batch first (documented in ``HuntingEnv``)."""
+        """Per-member diagnostics, batch first (documented in ``HuntingEnv``); with
+        ``info="minimal"`` only the per-member scalars (MINIMAL_INFO)."""
         ok = ~self._diverged
-        force = np.where(ok[:, None, None, None], self.plant.contact_force(), 0.0)
         power = self._power()
+        if self.config.info == "minimal":
+            return {"sim_time": self.plant.time().copy(), "speed": self._speed.copy(), "mu": self._mu.copy(),
+                    "total_frictional_power": power.reshape(self.num_envs, -1).sum(axis=1),
+                    "hunting_amplitude": task.hunting_amplitude(self._history),
+                    "derailed": self._derailed.copy(), "diverged": self._diverged.copy(),
+                    "converged": self.plant.converged() & ok}
+        force = np.where(ok[:, None, None, None], self.plant.contact_force(), 0.0)
         return {
             "sim_time": self.plant.time().copy(),
             "speed": self._speed.copy(),

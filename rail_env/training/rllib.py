@@ -69,6 +69,9 @@ def env_config_with_next_step(env_config: Mapping | None) -> dict:
         raise ValueError(f"env_config['autoreset_mode']: RLlib's env runners need {NEXT_STEP!r} "
                          f"(gymnasium's NEXT_STEP autoreset), got {env_config['autoreset_mode']!r}")
     out["autoreset_mode"] = NEXT_STEP
+    # PPO reads none of the per-wheel diagnostics, and each runner ships every step's info to the
+    # driver: the minimal info made sampling 1.6x faster (benchmarks/bench_ray.py, info dropped)
+    out.setdefault("info", "minimal")
     return out
 
 

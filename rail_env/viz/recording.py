@@ -32,6 +32,10 @@ class _Logging:
     """What both recorders share: the recorder, the continuing sim_time, one logging call."""
 
     def _setup(self, path, spawn, url, fields, every, recorder, field_every=1):
+        config = getattr(self.env.unwrapped, "config", None)
+        if getattr(config, "info", "full") != "full":
+            raise ValueError("env: a recorder logs the per-wheel forces, powers and displacements of the info "
+                             "dict; make the env with info='full' (the default), not info='minimal'")
         if fields not in FIELD_SETS:
             raise ValueError(f"fields: must be one of {sorted(FIELD_SETS)}, got {fields!r}")
         for name, value in (("every", every), ("field_every", field_every)):

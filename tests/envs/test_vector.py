@@ -127,3 +127,25 @@ def test_vector_seeding_and_action_checks(double_plant):
         HuntingVectorEnv(0)
     with pytest.raises(ValueError, match="num_envs"):
         HuntingVectorEnv(True)  # a bool is not a count (issue #21)
+
+
+def test_minimal_info_keeps_the_per_member_scalars(double_plant):
+    """info="minimal" (what training reads): the per-member scalars, equal to the full info's;
+    a recorder, which logs the per-wheel arrays, refuses such an env."""
+    from rail_env.envs.vector import MINIMAL_INFO
+    from rail_env.viz.recording import VectorRerunRecorder
+
+    full = HuntingVectorEnv(2, max_episode_steps=3)
+    lean = HuntingVectorEnv(2, max_episode_steps=3, info="minimal")
+    full.reset(seed=5)
+    lean.reset(seed=5)
+    for _ in range(4):
+        *_, info_f = full.step(np.full((2, 4), 0.3))
+        *_, info_l = lean.step(np.full((2, 4), 0.3))
+    assert {k for k in info_l if not k.startswith("_") and k not in ("final_obs", "final_info")} == set(MINIMAL_INFO)
+    for k in MINIMAL_INFO:
+        np.testing.assert_array_equal(info_l[k], info_f[k])
+    with pytest.raises(ValueError, match="info='full'"):
+        VectorRerunRecorder(lean, "x.rrd")
+    with pytest.raises(ValueError, match="info"):
+        HuntingVectorEnv(2, info="none")
