@@ -62,7 +62,10 @@ CHILD = textwrap.dedent("""
     restored = Algorithm.from_checkpoint(out + "/checkpoint")
     back = weights(restored)
     # RLlib pushes the restored weights to the env runners without waiting (sync_weights'
-    # timeout 0): poll until they arrive, up to 30 s
+    # timeout 0), and on a loaded machine a runner restarted by its health check misses them:
+    # push them once more, waiting, then poll until they are there, up to 30 s
+    restored.env_runner_group.sync_weights(from_worker_or_learner_group=restored.learner_group,
+                                           inference_only=True, timeout_seconds=60.0)
     deadline, runner_same = time.monotonic() + 30.0, False
     while not runner_same and time.monotonic() < deadline:
         runner_w = restored.env_runner_group.foreach_env_runner(
