@@ -57,6 +57,10 @@ class TrainConfig:
     torch_threads: int = 1  #: torch CPU threads (1: the env batch and other users keep the cores)
     verbose: int = 1  #: 1 prints SB3's training log to stdout, 0 writes it to progress.csv only
 
+    def to_json(self) -> dict:
+        """The fields as JSON-friendly values (paths as strings): ``config.json``, Tune's configs."""
+        return {k: (str(v) if isinstance(v, Path) else v) for k, v in dataclasses.asdict(self).items()}
+
     def per_env(self, total_steps: int) -> int:
         """SB3 callbacks count calls of the vector env, i.e. steps per env."""
         return max(1, total_steps // self.num_envs)

@@ -9,7 +9,6 @@ listed in :mod:`rail_env.training`.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 
@@ -31,9 +30,7 @@ def setup(config: TrainConfig):
 
     torch.set_num_threads(config.torch_threads)
     config.out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(config.out / "config.json", json.dumps(
-        {k: (str(v) if isinstance(v, Path) else v) for k, v in dataclasses.asdict(config).items()},
-        indent=2))
+    atomic_write_text(config.out / "config.json", json.dumps(config.to_json(), indent=2))
     train_env = make_vec_env(config.num_envs, config.seed, config.env_kwargs)
     eval_env = VecNormalize(make_vec_env(config.n_eval_episodes, EVAL_SEED_OFFSET + config.seed,
                                          config.env_kwargs), training=False, norm_reward=False)

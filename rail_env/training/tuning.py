@@ -153,7 +153,7 @@ def trial_space(param_space: Mapping[str, Sequence], base: TrainConfig | None = 
 def _space(grid: dict, base: TrainConfig) -> dict:
     from ray import tune
 
-    return {"base": _jsonable(dataclasses.replace(base, progress_bar=False)),
+    return {"base": dataclasses.replace(base, progress_bar=False).to_json(),
             **{k: tune.grid_search(values) for k, values in grid.items()}}
 
 
@@ -225,10 +225,6 @@ def _check(c: TrainConfig) -> None:
     v.integer("torch_threads", c.torch_threads, 1, 1 << 10)
     if not c.hidden:
         raise ValueError(f"net_arch: expected comma-separated layer sizes such as '64,64', got {c.net_arch!r}")
-
-
-def _jsonable(c: TrainConfig) -> dict:
-    return {k: (str(x) if isinstance(x, Path) else x) for k, x in dataclasses.asdict(c).items()}
 
 
 def _trial_config(config: Mapping) -> TrainConfig:
