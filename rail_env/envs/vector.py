@@ -119,28 +119,22 @@ class HuntingBatch:
         ``info="minimal"`` only the per-member scalars (MINIMAL_INFO)."""
         ok = ~self._diverged
         power = self._power()
-        if self.config.info == "minimal":
-            return {"sim_time": self.plant.time().copy(), "speed": self._speed.copy(), "mu": self._mu.copy(),
-                    "total_frictional_power": power.reshape(self.num_envs, -1).sum(axis=1),
-                    "hunting_amplitude": task.hunting_amplitude(self._history),
-                    "derailed": self._derailed.copy(), "diverged": self._diverged.copy(),
-                    "converged": self.plant.converged() & ok}
-        force = np.where(ok[:, None, None, None], self.plant.contact_force(), 0.0)
-        return {
+        info = {
             "sim_time": self.plant.time().copy(),
             "speed": self._speed.copy(),
             "mu": self._mu.copy(),
-            "frictional_power": power,
             "total_frictional_power": power.reshape(self.num_envs, -1).sum(axis=1),
-            "contact_force": force,
-            "y_over_q": task.y_over_q(force),
-            "wheelset_lateral": np.where(ok[:, None], self.plant.wheelset_lateral(), 0.0),
             "hunting_amplitude": task.hunting_amplitude(self._history),
-            "action_effort": np.mean(self._effort**2, axis=1),
             "derailed": self._derailed.copy(),
             "diverged": self._diverged.copy(),
             "converged": self.plant.converged() & ok,
         }
+        if self.config.info == "full":  # the per-wheel arrays
+            force = np.where(ok[:, None, None, None], self.plant.contact_force(), 0.0)
+            info.update(frictional_power=power, contact_force=force, y_over_q=task.y_over_q(force),
+                        wheelset_lateral=np.where(ok[:, None], self.plant.wheelset_lateral(), 0.0),
+                        action_effort=np.mean(self._effort**2, axis=1))
+        return info
 
 
 def check_action(actions, shape: tuple[int, ...]) -> np.ndarray:
@@ -277,8 +271,7 @@ class HuntingVectorEnv(VectorEnv):
             return self._step_next(a)
         reward, terminated = self._batch.step(a)
         self._elapsed += 1
-        truncated = (self._elapsed >= self.max_episode_steps if self.max_episode_steps is not None
-                     else np.zeros(self.num_envs, bool))
+        truncated = self._truncated()
         obs, info = self._batch.observation(), self._batch.info()
         done = terminated | truncated
         if done.any():
@@ -313,14 +306,19 @@ class HuntingVectorEnv(VectorEnv):
             self._elapsed[pending] = 0
             reward = np.where(pending, 0.0, reward)
             terminated = terminated & ~pending
-        truncated = (self._elapsed >= self.max_episode_steps if self.max_episode_steps is not None
-                     else np.zeros(self.num_envs, bool))
+        truncated = self._truncated()
         self._pending = terminated | truncated
         info = self._batch.info()
         if pending.any():  # the step's flags describe the new episode's start for a reset member
             info["derailed"] = info["derailed"] & ~pending
             info["diverged"] = info["diverged"] & ~pending
         return self._batch.observation(), reward, terminated, truncated, self._with_masks(info)
+
+    def _truncated(self) -> np.ndarray:
+        """(N,) bool: the members at their time limit."""
+        if self.max_episode_steps is None:
+            return np.zeros(self.num_envs, bool)
+        return self._elapsed >= self.max_episode_steps
 
     def _with_masks(self, info: dict) -> dict:
         """Add gymnasium's ``_key`` masks (every member carries every key)."""

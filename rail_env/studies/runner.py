@@ -20,13 +20,10 @@ A point whose function raises is recorded with ``error`` = "ExceptionType: messa
 
 from __future__ import annotations
 
-import csv
 import functools
 import hashlib
-import io
 import itertools
 import json
-import math
 import sys
 import time
 from pathlib import Path
@@ -35,7 +32,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from rail_env import _ray
-from rail_env.training.files import atomic_write_text
+from rail_env.training.files import atomic_write_csv, atomic_write_text
 
 #: keys every record has besides the grid's parameters
 RECORD_KEYS = ("result", "error", "seconds")
@@ -240,16 +237,6 @@ def sweep(fn: Callable, grid: Mapping[str, Any], *, address: str | None = None, 
     return records
 
 
-def _cell(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, float):
-        return "nan" if math.isnan(value) else repr(value)
-    if isinstance(value, (list, dict)):
-        return json.dumps(value)
-    return str(value)
-
-
 def write_table(records: list[dict], path) -> Path:
     """``records`` as CSV at ``path``, atomically; a dict ``result`` is spread over
     ``result.<key>`` columns."""
@@ -262,11 +249,4 @@ def write_table(records: list[dict], path) -> Path:
         else:
             row["result"] = res
         rows.append(row)
-    columns = list(dict.fromkeys(k for row in rows for k in row))
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
-    for row in rows:
-        writer.writerow([_cell(row.get(c)) for c in columns])
-    atomic_write_text(Path(path), buf.getvalue())
-    return Path(path)
+    return atomic_write_csv(path, rows)

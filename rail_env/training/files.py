@@ -11,7 +11,10 @@ naming of the files beside a model (:func:`norm_path_of`, :func:`save_run`) and 
 
 from __future__ import annotations
 
+import csv
+import io
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -44,6 +47,30 @@ def atomic_write_text(path: Path, text: str) -> None:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def atomic_write_csv(path: Path, rows: list[dict], *, columns: list[str] | None = None) -> Path:
+    """``rows`` (flat dicts) as CSV at ``path``, atomically: the columns are the union of the rows'
+    keys in first-seen order (``columns`` when there are no rows); None is an empty cell, a NaN
+    "nan", a list or dict its JSON."""
+    names = list(dict.fromkeys(k for row in rows for k in row)) or list(columns or [])
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(names)
+    for row in rows:
+        writer.writerow([_cell(row.get(c)) for c in names])
+    atomic_write_text(Path(path), buf.getvalue())
+    return Path(path)
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else repr(value)
+    if isinstance(value, (list, dict)):
+        return json.dumps(value)
+    return str(value)
 
 
 def _publish(tmp: str, path: Path) -> None:

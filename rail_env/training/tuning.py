@@ -44,9 +44,7 @@ Needs the ``scale`` extra (Ray) beside ``train``; Ray is imported only when a fu
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import io
 import itertools
 import json
 import math
@@ -56,7 +54,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from rail_env.training.config import ALGOS, EVAL_SEED_OFFSET, TrainConfig
-from rail_env.training.files import atomic_write_text, save_run
+from rail_env.training.files import atomic_write_csv, atomic_write_text, save_run
 
 #: what every report to Tune holds (rewards are undiscounted episode returns, not normalised)
 TUNE_METRICS = ("eval_mean_reward",     # mean return of the held-out evaluation episodes
@@ -367,14 +365,8 @@ def _rows(results) -> list[dict]:
 
 
 def _write_table(path: Path, rows: list[dict]) -> Path:
-    """The rows as CSV (columns of the first row), atomically."""
-    buf = io.StringIO()
-    fields = list(rows[0]) if rows else ["trial", "status"]
-    writer = csv.DictWriter(buf, fieldnames=fields, extrasaction="ignore", lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    atomic_write_text(path, buf.getvalue())
-    return Path(path)
+    """The rows as CSV, atomically."""
+    return atomic_write_csv(path, rows, columns=["trial", "status"])
 
 
 def best_trial(rows: list[dict], metric: str = "eval_mean_reward", mode: str = "max") -> dict | None:
