@@ -96,6 +96,8 @@ def test_interrupted_experiment_keeps_finished_trials_and_resumes_from_checkpoin
     kept = _snapshot(Path(short["trial_dir"]))
 
     done = run_python(cli + ["--resume"], env=ENV, timeout=300)
+    resumed = json.loads((Path(long["trial_dir"]) / "sb3" / "config.json").read_text())
+    assert "/checkpoint_0000" in resumed["resume"] and resumed["total_timesteps"] <= 2048 - 512
     assert "best trial (eval_mean_reward, max)" in done.stdout
     assert _snapshot(Path(short["trial_dir"])) == kept, "the finished trial was run again"
     rows = _table(exp)
@@ -112,15 +114,23 @@ def test_interrupted_experiment_keeps_finished_trials_and_resumes_from_checkpoin
         for name in ("final_model.zip", "final_model_vecnormalize.npz", "best_model.zip", "config.json",
                      "eval/evaluations.npz"):
             assert (trial / "sb3" / name).is_file(), (trial, name)
+        steps = [x["timesteps"] for x in _reports(trial)]
+        if budget == 256:
+            assert steps == [256, 256]
+        else:
+            # the restored trial went on from the checkpoint it was given (its steps continue from
+            # there) instead of starting over: the reports before the interruption, then those
+            # after that checkpoint. A report logged just before Ctrl-C whose checkpoint Tune's
+            # saved state had not taken in yet comes once more (Tune restores from the state).
+            start = budget - resumed["total_timesteps"]  # the steps of the checkpoint it was given
+            assert start >= 512 and start % 256 == 0, resumed
+            after = [*range(start + 256, budget + 1, 256), budget]
+            assert any(steps == [*range(256, last + 1, 256), *after]
+                       for last in range(start, budget, 256)), (start, steps)
         reports = _reports(trial)
-        # every evaluation reported once, across the interruption: the restored trial went on
-        # from its checkpoint (its steps continue) instead of starting over (they would repeat)
-        assert [x["timesteps"] for x in reports] == [*range(256, budget + 1, 256), budget]
         assert reports[-1]["finished"] and not any(x["finished"] for x in reports[:-1])
         config = json.loads((trial / "sb3" / "config.json").read_text())
         assert config["num_envs"] == 4 and config["seed"] == 0
-    resumed = json.loads((Path(long["trial_dir"]) / "sb3" / "config.json").read_text())
-    assert "/checkpoint_0000" in resumed["resume"] and resumed["total_timesteps"] <= 2048 - 256
     assert not list(exp.glob("*/**/.*")), "temporary files left behind"
 
 

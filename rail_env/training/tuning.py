@@ -20,7 +20,10 @@ grid over TrainConfig fields, each run a Tune trial (``tune.Tuner`` over a funct
   budget.
 - **Resuming.** A trial that Tune restores (an errored or interrupted one) continues from its
   latest checkpoint (TrainConfig.resume points at the checkpoint's ``model.zip``; the run learns
-  the rest of its budget). ``resume=True`` restores an interrupted experiment
+  the rest of its budget). That is the latest checkpoint in Tune's saved experiment state: a
+  report logged just before the interruption, whose checkpoint the state had not yet taken in, is
+  learnt and reported once more after the restore (``result.json`` then repeats those steps).
+  ``resume=True`` restores an interrupted experiment
   (``tune.Tuner.restore``): finished trials are not re-run, unfinished and errored ones continue;
   the grid and the base config are the experiment's own (stored in each trial's config), so
   ``param_space``, ``base`` and ``samples`` are not used then.
