@@ -250,3 +250,61 @@ def row_add(idx, val, r, f, Q):
     """Q += f × (sparse row r)ᵀ — the generalised force of an element force f along row r."""
     for k in range(idx.shape[1]):
         Q[idx[r, k]] += val[r, k] * f
+
+
+# --- the wheel–rail coupling -----------------------------------------------------------------
+# The wheel–rail elements (fast and detailed) see the bodies only through these four kernels:
+# the wheel's frame (the frame its profile is fixed in) and the rail's, each with its velocity,
+# and the way back for the contact forces. A rigid wheelset gives its axle frame 𝒜 for both
+# wheels and takes the force as a rigid body; the elastic wheelset and ring track (issue #16) add
+# the deformation at the contact here — a body kind, not a change of the elements.
+
+
+@njit(cache=True, inline="always")
+def wheel_frame(A, q, v, i, s):
+    """The frame of the profile of wheel s (0 left, 1 right) of wheelset i: its pose (y, z, φ, ψ)
+    [m, rad] from the nominal position and its velocity (ẋ, ẏ, ż, φ̇, χ̇, ψ̇) [m/s, rad/s]
+    (A: the model arrays; q, v (n_q,)). WHEELSET: the axle frame 𝒜, the same for both wheels."""
+    d = A.dof[A.wr_ws[i]]
+    return (q[d + 1], q[d + 2], q[d + 3], q[d + 5]), (v[d], v[d + 1], v[d + 2], v[d + 3], v[d + 4], v[d + 5])
+
+
+@njit(cache=True, inline="always")
+def rail_frame(A, q, v, i, s):
+    """The frame of the rail profile under wheel s of wheelset i: the pose (y, z, φ) [m, rad] of
+    the track body's reference (top of rail, centre line) and its velocity (ẏ, ż, φ̇); zeros on
+    rigid ground (no track body). TRACK3: the same frame for both rails."""
+    b = A.wr_track[i]
+    if b < 0:
+        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    d = A.dof[b]
+    return (q[d], q[d + 1], q[d + 2]), (v[d], v[d + 1], v[d + 2])
+
+
+@njit(cache=True, inline="always")
+def apply_wheel_wrench(A, Q, i, s, px, py, pz, fx, fy, fz, mx, my, mz):
+    """Add into Q (n_q,) the force (fx, fy, fz) [N] of the rail on wheel s of wheelset i with its
+    resultant moment (mx, my, mz) [N m] about the wheelset centre (track axes); (px, py, pz) [m]
+    is where the force acts, from the centre (a flexible wheel's modes take it there; a rigid
+    wheelset needs only the resultant). WHEELSET: the moment about y drives the spin χ."""
+    d = A.dof[A.wr_ws[i]]
+    Q[d] += fx
+    Q[d + 1] += fy
+    Q[d + 2] += fz
+    Q[d + 3] += mx
+    Q[d + 4] += my
+    Q[d + 5] += mz
+
+
+@njit(cache=True, inline="always")
+def apply_rail_reaction(A, Q, i, s, ly, lz, fy, fz):
+    """Subtract from Q (n_q,) the lateral and vertical force (fy, fz) [N] of the rail on wheel s
+    of wheelset i — its reaction on the rail — acting at (ly, lz) [m] from the track body's
+    reference (its roll axis at the rail tops). Rigid ground takes nothing."""
+    b = A.wr_track[i]
+    if b < 0:
+        return
+    d = A.dof[b]
+    Q[d] -= fy
+    Q[d + 1] -= fz
+    Q[d + 2] -= ly * fz - lz * fy

@@ -33,9 +33,9 @@ resolved) and 1 ms is the environment's (rail_env.envs: half the cost, limit-cyc
 within 0.5 %).
 
 ``advance`` integrates N coaches over ``n_sub`` steps in one numba call, parallel over the batch
-(prange), checking each member for divergence (non-finite or out-of-bounds state: the member is
-frozen at its last finite state and flagged) and derailment (Nadal Y/Q above the limit for
-``nadal_time``, or the wheel offset beyond the flange-climb limit).
+(prange), running the `monitors` after every step: divergence (non-finite or out-of-bounds
+state: the member is frozen at its last finite state and flagged) and derailment (Nadal Y/Q
+above the limit for ``nadal_time``, or the wheel offset beyond the flange-climb limit).
 """
 
 from __future__ import annotations
@@ -47,15 +47,14 @@ import numpy as np
 from numba import njit, prange
 
 from rail_env.mbs.forces.friction_yaw import project
-from rail_env.mbs.forces.wheel_rail import O_P, O_U, O_YQ
+from rail_env.mbs.forces.wheel_rail import O_P
+from rail_env.mbs.monitors import derailment, divergence, nadal_limit
 from rail_env.mbs.rhs import _work, rhs, rhs_inline
 
 #: minimum running speed the run-down is clamped to [m/s] (creepages divide by V)
 V_MIN = 1.0
 #: batches at least this large are integrated in parallel over the members (numba prange)
 PARALLEL_THRESHOLD = 4
-#: State.reason codes the compiled loop sets (`rail_env.mbs.model.REASONS`)
-NON_FINITE, OUT_OF_BOUNDS, NADAL, FLANGE_CLIMB = 1, 2, 3, 4
 
 
 @njit(cache=True, inline="always")
@@ -126,7 +125,7 @@ def _substeps(A, y, t, speed, rate, u, mu, hq, hw, n_sub, dt, timer, flags, k1, 
     n_y = y.shape[0]
     n_fr0 = 2 * A.n_q + A.n_yd
     done = 0
-    nadal = (A.nadal_tan - mu) / (1.0 + mu * A.nadal_tan)  # Nadal's limit at this friction
+    nadal = nadal_limit(A, mu)
     for s in range(n_sub):
         # creepages divide by V: a member at (or set to) standstill runs at V_MIN
         V = max(speed[0], V_MIN)
@@ -142,38 +141,17 @@ def _substeps(A, y, t, speed, rate, u, mu, hq, hw, n_sub, dt, timer, flags, k1, 
             reuse = k1_ready and s == 0 and j == 0 and Vd == rate[0]
             rk4_step(A, y, V + j * h * Vd, Vd, u, mu, hq, hw, h, k1, k2, k3, k4, yt, w, e_fric, start, reuse)
         project(A, y[n_fr0:])
-        bad = 0
-        for i in range(n_y):
-            if not np.isfinite(y[i]):
-                bad = 1
-                break
-            if abs(y[i]) > A.bound[i]:
-                bad = 2
-                break
+        bad = divergence(A, y)                            # monitor: divergence
         if bad:
             for i in range(n_y):
                 y[i] = y0[i]
             flags[1] = 1
-            flags[2] = NON_FINITE if bad == 1 else OUT_OF_BOUNDS
+            flags[2] = bad
             break
         speed[0] = V + Vd * dt
         t[0] += dt
         done += 1
-        # derailment, from the wheel outputs at the start of the (last inner) step
-        wheel = start
-        for i in range(wheel.shape[0]):
-            for j in range(2):
-                if wheel[i, j, O_YQ] > nadal:
-                    timer[i, j] += dt
-                else:
-                    timer[i, j] = 0.0
-                if flags[0] == 0:
-                    if timer[i, j] >= A.nadal_time:
-                        flags[0] = 1
-                        flags[2] = NADAL
-                    elif wheel[i, j, O_U] > A.u_climb:
-                        flags[0] = 1
-                        flags[2] = FLANGE_CLIMB
+        derailment(A, start, nadal, dt, timer, flags)     # monitor: at the (last inner) step's start
     return done
 
 

@@ -29,7 +29,7 @@ from rail_env.mbs.forces.creep import CREEP_LAWS
 from rail_env.contact.table import F_ANGLE, F_GAP, F_RADIUS, F_VALID
 from rail_env.mbs.forces.wheel_rail import N_OUT, synthetic_table
 from rail_env.mbs.forces.wheel_rail_table import X_KV
-from rail_env.mbs.integrators import FLANGE_CLIMB, NADAL, NON_FINITE, OUT_OF_BOUNDS
+from rail_env.mbs.monitors import FLANGE_CLIMB, NADAL, NON_FINITE, OUT_OF_BOUNDS
 from rail_env.mbs.parameters import TrackParameters, VehicleParameters
 
 

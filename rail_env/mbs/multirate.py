@@ -32,7 +32,8 @@ from rail_env.mbs.forces.wheel_rail import N_OUT, O_P
 from rail_env.mbs.forces.wheel_rail import generalised_forces as fast_forces
 from rail_env.mbs.forces.wheel_rail_detailed import (DETAILED_OUTPUTS, element, generalised_forces,
                                                      pose_velocity)
-from rail_env.mbs.integrators import NON_FINITE, V_MIN, integrate, project_batch, rhs_batch
+from rail_env.mbs.integrators import V_MIN, integrate, project_batch, rhs_batch
+from rail_env.mbs.monitors import NON_FINITE
 
 #: key of the held correction in State.extra
 HELD = "detailed_held"

@@ -47,6 +47,7 @@ from numba import njit
 
 from rail_env.contact.table import (F_ANGLE, F_GAP, F_ID, F_LEVER, F_RADIUS, F_ROLL, F_VALID, F_YAW2,
                                     INVALID_GAP, N_FIELDS)
+from rail_env.mbs.bodies import apply_rail_reaction, apply_wheel_wrench, rail_frame, wheel_frame
 from rail_env.mbs.forces.creep import creep_forces
 from rail_env.mbs.forces.wheel_rail_table import (N_FAST_FIELDS, X_A1, X_B1, X_C11, X_C22, X_C23, X_C33, X_COS,
                                                   X_COS_C, X_D1, X_DR, X_EXP, X_KSPIN, X_KV, X_N13, X_P1, X_SIN,
@@ -170,26 +171,10 @@ def vertical_load(tab, u0, du, u, phl, psl, zrel, merge):
 
 
 @njit(cache=True, inline="always")
-def wheelset_on_track(A, q, v, i):
-    """Stage "pose": coordinates of wheelset i and of the track body under it (zero without
-    one): (d, dt_, has_track, (y, z, φ, ψ) of the wheelset, (χ̇, ψ̇), (y_t, z_t, φ_t), (ẏ_t, ż_t,
-    φ̇_t)) — d, dt_ their first coordinates."""
-    bt = A.wr_track[i]
-    d = A.ws_dof[i]
-    yt, zt, phit = 0.0, 0.0, 0.0
-    ytd, ztd, phitd = 0.0, 0.0, 0.0
-    dt_ = 0
-    if bt >= 0:
-        dt_ = A.dof[bt]
-        yt, zt, phit = q[dt_], q[dt_ + 1], q[dt_ + 2]
-        ytd, ztd, phitd = v[dt_], v[dt_ + 1], v[dt_ + 2]
-    return (d, dt_, bt >= 0, (q[d + 1], q[d + 2], q[d + 3], q[d + 5]), (v[d + 4], v[d + 5]), (yt, zt, phit),
-            (ytd, ztd, phitd))
-
-
-@njit(cache=True, inline="always")
 def side_pose(sig, r0, ws, tr):
-    """Stage "pose", one side (σ = ±1): the side-local (u, φ_l, ψ_l, z − z_t) of the table."""
+    """Stage "pose", one side (σ = ±1): the side-local (u, φ_l, ψ_l, z − z_t) of the table from
+    the wheel's frame ws = (y, z, φ, ψ) and the rail's tr = (y_t, z_t, φ_t) (`bodies.wheel_frame`,
+    `bodies.rail_frame`)."""
     yw, zw, phiw, psiw = ws
     yt, zt, phit = tr
     return sig * (yw - yt + r0 * phit), sig * (phiw - phit), sig * psiw, zw - zt
@@ -210,15 +195,15 @@ def normal_contact(tab, i1, w1, k, dv):
 
 
 @njit(cache=True, inline="always")
-def creepages(tab, i1, w1, k, sig, V, v, d, L, ell, r, ca, sa, psiw, rates, track_rates):
+def creepages(tab, i1, w1, k, sig, V, wv, L, ell, r, ca, sa, psiw, tv):
     """Stage "creepage": (ξ, η, φ) of the wheel relative to the rail at the point of branch k
     (lever L, ℓ = L + u on the rail; module docstring), at the patch centre's rolling radius and
-    plane angle."""
-    chid, psid = rates
-    ytd, ztd, phitd = track_rates
-    vx = V + v[d] - sig * L * psid - (r + _f(tab, i1, w1, k, X_DR)) * chid
-    vy = v[d + 1] + r * v[d + 3] - V * psiw - ytd
-    vz = v[d + 2] + sig * L * v[d + 3] - ztd - sig * ell * phitd
+    plane angle; wv = (ẋ, ẏ, ż, φ̇, χ̇, ψ̇) of the wheel's frame, tv = (ẏ_t, ż_t, φ̇_t) of the rail's."""
+    chid, psid = wv[4], wv[5]
+    ytd, ztd, phitd = tv
+    vx = V + wv[0] - sig * L * psid - (r + _f(tab, i1, w1, k, X_DR)) * chid
+    vy = wv[1] + r * wv[3] - V * psiw - ytd
+    vz = wv[2] + sig * L * wv[3] - ztd - sig * ell * phitd
     xi = vx / V
     eta = (sig * vy * ca + vz * sa) / V
     phi = (-chid * _f(tab, i1, w1, k, X_SIN_C) + sig * psid * _f(tab, i1, w1, k, X_COS_C)) / V
@@ -234,27 +219,21 @@ def creep_law(A, tab, i1, w1, k, a, b, xi, eta, phi, N, mu, V, sa):
 
 
 @njit(cache=True, inline="always")
-def assemble(Q, d, dt_, has_track, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz, yaw_moment):
+def assemble(A, Q, i, s, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz, yaw_moment):
     """Stage "assembly": the patch's forces from the contact frame to side-local (ℓ, z) to the
-    track frame (tangential part yawed by ψ), as generalised forces on the wheelset at
-    (0, σL, −r) from its centre and, reversed, on the track body at the rail head (0, σℓ, 0).
-    Returns the track-frame force (fx, fy, fz) on the wheel. The normal force N (−sin γ, cos γ)
-    has the lateral part −N_v tan γ = N_v g'(u)."""
+    track frame (tangential part yawed by ψ), applied to wheel s of wheelset i at (0, σL, −r) from
+    its centre and, reversed, to the rail at (σℓ, 0) from the track body's reference
+    (`bodies.apply_wheel_wrench`, `bodies.apply_rail_reaction`). Returns the track-frame force
+    (fx, fy, fz) on the wheel. The normal force N (−sin γ, cos γ) has the lateral part
+    −N_v tan γ = N_v g'(u)."""
     fl = -N * sa + Fy * ca
     fz = N * ca + Fy * sa
     fy = sig * fl + psiw * Fx
     fx = Fx - psiw * sig * Fy * ca
     lev = sig * L
-    Q[d] += fx
-    Q[d + 1] += fy
-    Q[d + 2] += fz
-    Q[d + 3] += lev * fz + r * fy
-    Q[d + 4] += -r * fx - Mz * sa
-    Q[d + 5] += -lev * fx + sig * Mz * ca + yaw_moment
-    if has_track:
-        Q[dt_] -= fy
-        Q[dt_ + 1] -= fz
-        Q[dt_ + 2] -= sig * ell * fz
+    apply_wheel_wrench(A, Q, i, s, 0.0, lev, -r, fx, fy, fz, lev * fz + r * fy, -r * fx - Mz * sa,
+                       -lev * fx + sig * Mz * ca + yaw_moment)
+    apply_rail_reaction(A, Q, i, s, sig * ell, 0.0, fy, fz)
     return fx, fy, fz
 
 
@@ -274,10 +253,11 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
     tab = A.wr_table
     nb = tab.shape[1]
     for i in range(A.wr_ws.shape[0]):
-        d, dt_, has_track, ws, rates, tr, tr_rates = wheelset_on_track(A, q, v, i)
-        psiw = ws[3]
         for s in range(2):
             sig = 1.0 if s == 0 else -1.0
+            ws, wv = wheel_frame(A, q, v, i, s)
+            tr, tv = rail_frame(A, q, v, i, s)
+            psiw = ws[3]
             u, phl, psl, zrel = side_pose(sig, A.wr_r0, ws, tr)
             fx_t = 0.0
             fy_t = 0.0
@@ -305,9 +285,9 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
                 sa = _f(tab, i1, w1, k, X_SIN)
                 ell = L + u
                 Nv, N, a, b, p0 = normal_contact(tab, i1, w1, k, dv)
-                xi, eta, phi = creepages(tab, i1, w1, k, sig, V, v, d, L, ell, r, ca, sa, psiw, rates, tr_rates)
+                xi, eta, phi = creepages(tab, i1, w1, k, sig, V, wv, L, ell, r, ca, sa, psiw, tv)
                 Fx, Fy, Mz, P = creep_law(A, tab, i1, w1, k, a, b, xi, eta, phi, N, mu, V, sa)
-                fx, fy, fz = assemble(Q, d, dt_, has_track, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz,
+                fx, fy, fz = assemble(A, Q, i, s, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz,
                                       2.0 * Nv * _f(tab, i1, w1, k, F_YAW2) * psiw)
                 fx_t += fx
                 tx_t += fx
@@ -371,8 +351,9 @@ def wheel_rail_energy(A, q):
     b = np.zeros((nb, 4))
     e = 0.0
     for i in range(A.wr_ws.shape[0]):
-        _, _, _, ws, _, tr, _ = wheelset_on_track(A, q, q, i)  # (velocities unused)
         for s in range(2):
+            ws = wheel_frame(A, q, q, i, s)[0]  # (poses only)
+            tr = rail_frame(A, q, q, i, s)[0]
             u, phl, psl, zrel = side_pose(1.0 if s == 0 else -1.0, A.wr_r0, ws, tr)
             _scan(tab, A.wr_u0, A.wr_du, u, phl, psl, zrel, b)
             for k in range(nb):

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from rail_env.contact._geometry_kernels import C_R0
-from rail_env.mbs.forces.wheel_rail import wheelset_on_track
+from rail_env.mbs.bodies import apply_rail_reaction, apply_wheel_wrench, rail_frame, wheel_frame
 from rail_env.mbs.forces.wheel_rail import (N_OUT, O_FX, O_FY, O_FZ, O_N, O_NCONTACT, O_P, O_PMAX, O_TX,
                                             O_TZ, O_YC, O_YQ)
 
@@ -50,7 +50,7 @@ def pose_velocity(model, Y, speed):
     """(pose (n, n_ws, 4), velocity (n, n_ws, 6)) of every wheelset relative to its track body
     for state vectors Y (n, n_y) at running speeds (n,) [m/s]: y, z, roll, yaw [m, rad] and the
     forward speed V + ẋ (so that ξ matches the fast element's), ẏ, ż, roll rate, yaw rate, χ̇ —
-    from the fast element's `wheel_rail.wheelset_on_track`."""
+    from the wheel and rail frames of `bodies` (`wheel_frame`, `rail_frame`)."""
     a = model.arrays
     Y = np.ascontiguousarray(np.atleast_2d(Y), dtype=float)
     n = Y.shape[0]
@@ -67,19 +67,21 @@ def _pose_velocity(A, Y, speed, pose, vel):
         q = Y[m, :n_q]
         v = Y[m, n_q:2 * n_q]
         for i in range(A.ws_dof.shape[0]):
-            d, _, _, ws, rates, tr, tr_rates = wheelset_on_track(A, q, v, i)
+            # one pose per wheelset: a rigid wheelset's two wheels share the axle frame
+            ws, wv = wheel_frame(A, q, v, i, 0)
+            tr, tv = rail_frame(A, q, v, i, 0)
             p = pose[m, i]
             p[0] = ws[0] - tr[0] + A.wr_r0 * tr[2]
             p[1] = ws[1] - tr[1]
             p[2] = ws[2] - tr[2]
             p[3] = ws[3]
             w = vel[m, i]
-            w[0] = speed[m] + v[d]
-            w[1] = v[d + 1] - tr_rates[0]
-            w[2] = v[d + 2] - tr_rates[1]
-            w[3] = v[d + 3] - tr_rates[2]
-            w[4] = rates[1]
-            w[5] = rates[0]
+            w[0] = speed[m] + wv[0]
+            w[1] = wv[1] - tv[0]
+            w[2] = wv[2] - tv[1]
+            w[3] = wv[3] - tv[2]
+            w[4] = wv[5]
+            w[5] = wv[4]
 
 
 def evaluate_detailed(model, y, speed, grid=None, mu=None):
@@ -99,29 +101,21 @@ def evaluate_detailed(model, y, speed, grid=None, mu=None):
 def _assemble(A, Y, r0, pose, force, moment, ref, creep, power, pmax, normal, patches, Q, W):
     for m in range(Y.shape[0]):
         Q[m, :] = 0.0
+        q = Y[m, :A.n_q]
         for i in range(A.ws_dof.shape[0]):
-            d = A.ws_dof[i]
-            bt = A.wr_track[i]
-            yt = Y[m, A.dof[bt]] if bt >= 0 else 0.0
             for s in range(2):
                 sig = 1.0 if s == 0 else -1.0
+                yt = rail_frame(A, q, q, i, s)[0][0]
                 F = force[m, i, s]
-                R = ref[m, i, s]
-                # lever from the wheelset centre (0, y, r0 + z) relative to the track body
+                R = ref[m, i, s]  # relative to the track body's reference
+                M = moment[m, i, s]  # about R
+                # R from the wheelset centre (0, y, r0 + z) relative to the track body
                 lx = R[0]
                 ly = R[1] - pose[m, i, 0]
                 lz = R[2] - (r0 + pose[m, i, 1])
-                Q[m, d] += F[0]
-                Q[m, d + 1] += F[1]
-                Q[m, d + 2] += F[2]
-                Q[m, d + 3] += moment[m, i, s, 0] + ly * F[2] - lz * F[1]
-                Q[m, d + 4] += moment[m, i, s, 1] + lz * F[0] - lx * F[2]
-                Q[m, d + 5] += moment[m, i, s, 2] + lx * F[1] - ly * F[0]
-                if bt >= 0:  # reaction on the track body, about its roll axis at the rail tops
-                    dt_ = A.dof[bt]
-                    Q[m, dt_] -= F[1]
-                    Q[m, dt_ + 1] -= F[2]
-                    Q[m, dt_ + 2] -= R[1] * F[2] - R[2] * F[1]
+                apply_wheel_wrench(A, Q[m], i, s, lx, ly, lz, F[0], F[1], F[2], M[0] + ly * F[2] - lz * F[1],
+                                   M[1] + lz * F[0] - lx * F[2], M[2] + lx * F[1] - ly * F[0])
+                apply_rail_reaction(A, Q[m], i, s, R[1], R[2], F[1], F[2])
                 w = W[m, i, s]
                 w[O_FX] = F[0]
                 w[O_FY] = F[1]
