@@ -18,7 +18,8 @@ from rail_env.mbs.forces.spring_damper import spring_damper_forces
 from rail_env.mbs.forces.wheel_rail import wheel_rail_forces
 from rail_env.mbs.forces.yaw_damper import yaw_damper_forces
 from rail_env.mbs.integrators import Members, Outputs, _advance_one, _scratch
-from rail_env.mbs.rhs import _work, gyroscopic, held_corrections, rhs
+from rail_env.mbs.bodies import gyroscopic
+from rail_env.mbs.rhs import _work, held_corrections, rhs
 
 STAGES = ("springs and dampers", "bump stops", "dry-friction yaw joint", "yaw dampers", "actuators",
           "wheel–rail fast", "held corrections", "gyroscopic", "right-hand side (all of them)",

@@ -18,8 +18,14 @@ Body kinds (generalised coordinates, in this order):
 - ``TRACK3``  y, z, φ — the simple track body of paper Fig. 6 (reference point at the top of
   rail on the centre line).
 
-Further kinds (the elastic wheelset and track of later issues) add a code here, a branch in the
-two kernels below and their own modal coordinates; the step does not change.
+What a body kind gives the force elements: the motion of points on it (`point_motion`,
+`body_rotation`; the linear elements precompute them as sparse rows, `jacobian_rows`) and the
+way back (`apply_point_force`, `apply_body_moment`); the wheel–rail elements its wheel and rail
+frames (`wheel_frame`, `rail_frame`) and the way back (`apply_wheel_wrench`,
+`apply_rail_reaction`); the right-hand side its velocity-dependent inertia (`gyroscopic`). No
+element reads a body's coordinates itself. Further kinds (the elastic wheelset and ring track of
+issue #16) add a code here, a branch in these kernels and their own modal coordinates; the
+elements and the step do not change.
 """
 
 from __future__ import annotations
@@ -250,6 +256,18 @@ def row_add(idx, val, r, f, Q):
     """Q += f × (sparse row r)ᵀ — the generalised force of an element force f along row r."""
     for k in range(idx.shape[1]):
         Q[idx[r, k]] += val[r, k] * f
+
+
+@njit(cache=True, inline="always")
+def gyroscopic(A, v, Q):
+    """The body kinds' velocity-dependent inertial forces into Q (n_q,): WHEELSET, the gyroscopic
+    moments of the spinning wheelset (Euler, axle frame 𝒜 with ω = (φ̇, χ̇, ψ̇)):
+    Ixx φ̈ = M_x + I_yy χ̇ ψ̇,  Izz ψ̈ = M_z − I_yy χ̇ φ̇ (workless)."""
+    for i in range(A.ws_dof.shape[0]):
+        d = A.ws_dof[i]
+        h = A.ws_Iyy[i] * v[d + 4]
+        Q[d + 3] += h * v[d + 5]
+        Q[d + 5] -= h * v[d + 3]
 
 
 # --- the wheel–rail coupling -----------------------------------------------------------------

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from rail_env.mbs.bodies import gyroscopic
 from rail_env.mbs.forces.actuators import SEMI_ACTIVE, actuator_forces
 from rail_env.mbs.forces.bump_stop import bump_stop_energy, bump_stop_forces
 from rail_env.mbs.forces.friction_yaw import friction_yaw_forces
@@ -41,17 +42,6 @@ def held_corrections(hq, hw, Q, wheel):
         for j in range(wheel.shape[1]):
             for k in range(wheel.shape[2]):
                 wheel[i, j, k] += hw[i, j, k]
-
-
-@njit(cache=True, inline="always")
-def gyroscopic(A, v, Q):
-    """Gyroscopic moments of the spinning wheelsets (Euler, axle frame 𝒜 with ω = (φ̇, χ̇, ψ̇)):
-    Ixx φ̈ = M_x + I_yy χ̇ ψ̇,  Izz ψ̈ = M_z − I_yy χ̇ φ̇ (workless)."""
-    for i in range(A.ws_dof.shape[0]):
-        d = A.ws_dof[i]
-        h = A.ws_Iyy[i] * v[d + 4]
-        Q[d + 3] += h * v[d + 5]
-        Q[d + 5] -= h * v[d + 3]
 
 
 # without reference counting (it allocates nothing): a call that passes the model tuple A would
