@@ -62,8 +62,9 @@ def rk4_step(A, y, V, Vdot, u, mu, hq, hw, dt, k1, k2, k3, k4, yt, w, e_fric, st
     """One RK4 step of length dt [s] in place on y; adds the frictional energy of the step
     (RK-weighted) per wheel into e_fric (n_ws, 2) [J]; copies the per-wheel outputs at the start
     of the step into ``start`` (n_ws, 2, N_OUT). ``k1_ready``: k1 and the outputs in w already
-    hold the right-hand side at (y, V, Vdot) (`_advance_one`'s end-state evaluation), so stage 0
-    reuses them instead of evaluating it again (the same numbers: the trajectory keeps its bits)."""
+    hold the right-hand side at (y, V, Vdot) (the previous sample's end-state evaluation in
+    `_record_samples`), so stage 0 reuses them instead of evaluating it again (the same
+    numbers: the trajectory keeps its bits)."""
     n = y.shape[0]
     # one call site of the right-hand side (it is inlined): stages c = 0, ½, ½, 1
     for stage in range(4):
@@ -189,11 +190,12 @@ class Outputs(NamedTuple):
     power: np.ndarray  #: (N, n_ws, 2) frictional power averaged over the call [W]
 
 
-@njit(cache=True, error_model="numpy")
-def _advance_one(A, B, O, m, n_sub, dt, scratch, k1_ready=False):
+# without reference counting, as `_substeps` and for the same reason: its calls pass the model
+# tuple A (to `_substeps` and `rhs`) once per member and call
+@njit(cache=True, _nrt=False, error_model="numpy")
+def _advance_one(A, B, O, m, n_sub, dt, scratch):
     """Advance member m of the `Members` B by n_sub steps, its outputs into the `Outputs` O;
-    scratch from `_scratch`. ``k1_ready``: the scratch still holds this member's end-state
-    right-hand side of the previous call, nothing having changed since (`advance_recorded`)."""
+    scratch from `_scratch`."""
     k, w, start, e_fric = scratch
     for i in range(e_fric.shape[0]):
         for j in range(e_fric.shape[1]):
@@ -206,19 +208,24 @@ def _advance_one(A, B, O, m, n_sub, dt, scratch, k1_ready=False):
     hq = B.hq[m]
     hw = B.hw[m]
     done = _substeps(A, y, B.t[m:m + 1], speed, rate, u, mu, hq, hw, n_sub, dt, B.timer[m], B.flags[m], k[0], k[1],
-                     k[2], k[3], k[4], k[5], w, start, e_fric, k1_ready)
-    # outputs at the end state
+                     k[2], k[3], k[4], k[5], w, start, e_fric)
+    # outputs at the end state (element-wise copies: a slice assignment may allocate)
     k1 = k[0]
     rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, hq, hw, k1, w)
-    O.wheel[m] = w[1]
-    O.branch[m] = w[2]
-    O.stroke[m] = w[3]
-    O.force[m] = w[4]
-    O.acc[m] = k1[A.n_q:2 * A.n_q]
-    if done > 0:
-        O.power[m] = e_fric / (done * dt)
-    else:
-        O.power[m] = w[1][:, :, O_P]
+    wheel, branch, stroke, force = w[1], w[2], w[3], w[4]
+    for i in range(wheel.shape[0]):
+        for j in range(wheel.shape[1]):
+            for c in range(wheel.shape[2]):
+                O.wheel[m, i, j, c] = wheel[i, j, c]
+            for b in range(branch.shape[2]):
+                for c in range(branch.shape[3]):
+                    O.branch[m, i, j, b, c] = branch[i, j, b, c]
+            O.power[m, i, j] = e_fric[i, j] / (done * dt) if done > 0 else wheel[i, j, O_P]
+    for i in range(stroke.shape[0]):
+        O.stroke[m, i] = stroke[i]
+        O.force[m, i] = force[i]
+    for i in range(A.n_q):
+        O.acc[m, i] = k1[A.n_q + i]
 
 
 @njit(cache=True)
@@ -258,18 +265,48 @@ def advance_recorded(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec
     (n_out, n_y), rec_wheel (n_out, n_ws, 2, N_OUT), rec_power (n_out, n_ws, 2) [W] (mean over
     the interval before the sample), rec_stroke (n_out, n_yd) [m]. Stops after the sample at
     which the coach diverged; returns the number of samples recorded."""
-    n_ws = rec_wheel.shape[1]
-    scratch = _scratch(A, B.y.shape[1], rec_wheel.shape[1:], rec_power.shape[1:])
-    O = Outputs(rec_wheel[:1], np.zeros((1, n_ws, 2, A.wr_table.shape[1], 4)), rec_stroke[:1], np.zeros((1, A.n_yd)),
-                np.zeros((1, A.n_q)), rec_power[:1])
+    k, w, start, e_fric = _scratch(A, B.y.shape[1], rec_wheel.shape[1:], rec_power.shape[1:])
+    return _record_samples(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec_power, rec_stroke, k, w,
+                           start, e_fric)
+
+
+# The sample loop of `advance_recorded`, without reference counting (as `_substeps`): a call per
+# sample from a function with it passed the model tuple A (~50 arrays) with an atomic increment
+# and decrement per array each time, which cost as much as the sample's steps at one step per
+# sample (measured: 224 against 124 ms for simulate("hunting", duration=6) at 0.5 against 100 ms
+# output intervals). The same operations as `_advance_one`: the trajectory keeps its bits.
+@njit(cache=True, _nrt=False, error_model="numpy")
+def _record_samples(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec_power, rec_stroke, k, w, start,
+                    e_fric):
+    y = B.y[0]
+    speed = B.speed[0:1]
+    rate = B.rate[0:1]
+    u = B.u[0]
+    mu = B.mu[0]
+    hq = B.hq[0]
+    hw = B.hw[0]
+    k1 = k[0]
+    wheel = w[1]
     for i in range(n_out):
-        O = Outputs(rec_wheel[i:i + 1], O.branch, rec_stroke[i:i + 1], O.force, O.acc, rec_power[i:i + 1])
+        for a in range(e_fric.shape[0]):
+            for b in range(e_fric.shape[1]):
+                e_fric[a, b] = 0.0
         # from the second sample on, the first stage of the interval is the previous sample's
         # end-state evaluation: reused, so recording costs no extra right-hand side
-        _advance_one(A, B, O, 0, 0 if i == 0 else n_sub, dt, scratch, i > 0)
+        done = _substeps(A, y, B.t[0:1], speed, rate, u, mu, hq, hw, 0 if i == 0 else n_sub, dt, B.timer[0],
+                         B.flags[0], k1, k[1], k[2], k[3], k[4], k[5], w, start, e_fric, i > 0)
+        rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, hq, hw, k1, w)  # outputs at the sample
+        for a in range(wheel.shape[0]):
+            for b in range(wheel.shape[1]):
+                for c in range(wheel.shape[2]):
+                    rec_wheel[i, a, b, c] = wheel[a, b, c]
+                rec_power[i, a, b] = e_fric[a, b] / (done * dt) if done > 0 else wheel[a, b, O_P]
+        for a in range(rec_stroke.shape[1]):
+            rec_stroke[i, a] = w[3][a]
+        for a in range(y.shape[0]):
+            rec_y[i, a] = y[a]
         rec_t[i] = B.t[0]
-        rec_v[i] = B.speed[0]
-        rec_y[i] = B.y[0]
+        rec_v[i] = speed[0]
         if B.flags[0, 1] != 0:
             return i + 1
     return n_out
