@@ -1,5 +1,6 @@
 """Time per stage of the fast coach's step (issue #15): each force element of `rhs.rhs_inline`,
-the whole right-hand side, an RK4 step and the monitors, each in its own compiled loop of
+the kinematics the wheel–rail element reads (`bodies.wheel_frame`, `rail_frame`), the monitors,
+the whole right-hand side, an RK4 step with the monitors, each in its own compiled loop of
 ``reps`` evaluations at one state of the 410 km/h limit cycle (the loops write into Q, so the
 work is not optimised away; the kernels are the package's own, inlined here as in the step).
 """
@@ -15,29 +16,39 @@ from rail_env.mbs.forces.actuators import SEMI_ACTIVE, actuator_forces
 from rail_env.mbs.forces.bump_stop import bump_stop_forces
 from rail_env.mbs.forces.friction_yaw import friction_yaw_forces, project
 from rail_env.mbs.forces.spring_damper import spring_damper_forces
-from rail_env.mbs.forces.wheel_rail import wheel_rail_forces
+from rail_env.mbs.forces.wheel_rail import side_pose, wheel_rail_forces
 from rail_env.mbs.forces.yaw_damper import yaw_damper_forces
 from rail_env.mbs.integrators import Members, Outputs, _advance_one, _scratch
-from rail_env.mbs.bodies import gyroscopic
-from rail_env.mbs.rhs import _work, held_corrections, rhs
+from rail_env.mbs.monitors import derailment, divergence, nadal_limit
+from rail_env.mbs.bodies import gyroscopic, rail_frame, wheel_frame
+from rail_env.mbs.rhs import _work, held_corrections, rhs_inline
 
 STAGES = ("springs and dampers", "bump stops", "dry-friction yaw joint", "yaw dampers", "actuators",
-          "wheel–rail fast", "held corrections", "gyroscopic", "right-hand side (all of them)",
+          "wheel–rail fast", "held corrections", "gyroscopic",
+          "kinematics: wheel and rail frames of the 8 wheels (inside wheel–rail fast)",
+          "monitors: divergence and derailment (once per step)", "right-hand side (all of them)",
           "RK4 step with monitors")
 
 
-@njit(cache=True)
-def _loop(which, reps, A, y, V, u, mu, hq, hw):
+# without reference counting, as the package's own loops (`integrators`): with it, every call
+# that passed the model tuple cost an atomic increment and decrement per array (a loop overhead
+# of ≈ 0.2 µs per stage, and the non-inlined `rhs` measured at twice the right-hand side)
+@njit(cache=True, _nrt=False)
+def _loop(which, reps, A, y, V, u, mu, hq, hw, ydot, w, timer, flags):
     n = A.n_q
     q = y[:n]
     v = y[n:2 * n]
     xd = y[2 * n:2 * n + A.n_yd]
     z = y[2 * n + A.n_yd:]
-    ydot = np.zeros(y.shape[0])
-    w = _work(A)
     Q, wheel, branch, stroke, force, scr = w
     acc = 0.0
+    q0 = q[0]
+    v0 = v[0]
     for _ in range(reps):
+        # the state depends on the last result (by nothing numerically): without it, the
+        # compiler hoists a stage whose inputs do not change out of the loop
+        q[0] = q0 + acc * 1e-300
+        v[0] = v0 + acc * 1e-300
         if which == 0:
             spring_damper_forces(A, q, v, Q)
         elif which == 1:
@@ -55,8 +66,18 @@ def _loop(which, reps, A, y, V, u, mu, hq, hw):
             held_corrections(hq, hw, Q, wheel)
         elif which == 7:
             gyroscopic(A, v, Q)
+        elif which == 8:
+            for i in range(A.wr_ws.shape[0]):
+                for s in range(2):
+                    ws, wv = wheel_frame(A, q, v, i, s)
+                    tr, tv = rail_frame(A, q, v, i, s)
+                    ul, phl, psl, zrel = side_pose(1.0 - 2.0 * s, A.wr_r0, ws, tr)
+                    Q[0] += ul + phl + psl + zrel + wv[0] + wv[4] + wv[5] + tv[0]
+        elif which == 9:
+            Q[0] += divergence(A, y)
+            derailment(A, wheel, nadal_limit(A, mu), 5e-4, timer, flags)
         else:
-            rhs(A, y, V, 0.0, u, mu, hq, hw, ydot, w)
+            rhs_inline(A, y, V, 0.0, u, mu, hq, hw, ydot, w)  # inlined, as in the step
         acc += Q[0] + ydot[0]
     return acc
 
@@ -71,12 +92,13 @@ def measure(model, state, reps: int = 20_000, repeat: int = 5) -> dict:
     V = float(state.speed[0])
     mu = float(state.mu[0]) if state.mu is not None else model.parameters.friction_coefficient
     out = {}
+    scratch = (np.zeros(y.shape[0]), _work(a), np.zeros((model.n_wheelsets, 2)), np.zeros(3, np.int64))
     for k, name in enumerate(STAGES[:-1]):
-        _loop(k, 10, a, y, V, u, mu, hq, hw)
+        _loop(k, 10, a, y, V, u, mu, hq, hw, *scratch)
         ts = []
         for _ in range(repeat):
             t0 = time.perf_counter()
-            _loop(k, reps, a, y, V, u, mu, hq, hw)
+            _loop(k, reps, a, y, V, u, mu, hq, hw, *scratch)
             ts.append((time.perf_counter() - t0) / reps)
         out[name] = float(np.median(ts))
     # an RK4 step with the monitors: n steps of _advance_one from a copy of the state
