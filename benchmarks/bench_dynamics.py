@@ -112,8 +112,37 @@ def _stage_rows() -> list[Row]:
                 ratio=sec / total, note=f"ratio = share of one right-hand side; {load}") for name, sec in t.items()]
 
 
+def _simulate_rows() -> list[Row]:
+    """`simulate("hunting", duration=6)` end to end (building the model, the static state, the
+    compiled recording loop, the result), interleaved with its reference: the integrator alone
+    (`dynamics.step`) over the same 6 s of the same coach, in the same rounds."""
+    from rail_env.mbs.simulation import simulate
+
+    for oi in (1e-3, 5e-4):
+        simulate("hunting", duration=0.5, output_interval=oi)  # compile
+        r = simulate("hunting", duration=0.1, output_interval=oi)
+        m = r.info["model"]
+        ends, refs = [], []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            simulate("hunting", duration=6.0, output_interval=oi)
+            ends.append(time.perf_counter() - t0)
+            s = static_state(m, 1, speed=SPEED, lateral=5e-3)
+            t0 = time.perf_counter()
+            step(m, s, n_sub=int(round(6.0 / m.dt)))
+            refs.append(time.perf_counter() - t0)
+        ends, refs = np.array(ends), np.array(refs)
+        med = float(np.median(ends))
+        yield Row(f"simulate('hunting', duration=6), end to end, output every {oi * 1e3:g} ms, dt = 0.50 ms",
+                  med, float(ends.min()), float(ends.max()), budget="≥ 100× real time", ratio=6.0 / med,
+                  note=f"ratio = simulated / wall time; the integrator alone over the same 6 s "
+                       f"{6.0 / float(np.median(refs)):.1f}× in the same rounds (simulate / it "
+                       f"{med / float(np.median(refs)):.2f}); {_load()}")
+
+
 def run() -> list[Row]:
     return [
+        *_simulate_rows(),
         _case(1, 5e-4),
         _case(1, 1e-3),
         _case(1, 5e-4, creep="polach"),

@@ -198,35 +198,44 @@ def apply_body_moment(Q, kind, dof, parent_dof, b, axis, m):
     Q[d + 3 + axis] += m
 
 
+@njit(cache=True)
+def _difference_jacobian(kind, dof, parent_dof, pivot, n_q, b0, a0, b1, a1, axis):
+    """Dense (3, n_q) matrix of q ↦ u(P0) − u(P1) (axis < 0) or (1, n_q) of q ↦ θ_axis(b0) −
+    θ_axis(b1), column by column from the unit vectors (the maps are linear)."""
+    J = np.zeros((3 if axis < 0 else 1, n_q))
+    e = np.zeros(n_q)
+    for j in range(n_q):
+        e[j] = 1.0
+        if axis < 0:
+            p0 = point_motion(e, kind, dof, parent_dof, pivot, b0, a0[0], a0[1], a0[2])
+            p1 = point_motion(e, kind, dof, parent_dof, pivot, b1, a1[0], a1[1], a1[2])
+            for r in range(3):
+                J[r, j] = p0[r] - p1[r]
+        else:
+            J[0, j] = body_rotation(e, kind, dof, parent_dof, b0, axis) - body_rotation(e, kind, dof, parent_dof,
+                                                                                        b1, axis)
+        e[j] = 0.0
+    return J
+
+
+def _sparse(row) -> list:
+    return [(int(j), float(row[j])) for j in np.flatnonzero(row)]
+
+
 def jacobian_rows(kind, dof, parent_dof, pivot, n_q, b0, a0, b1, a1):
     """Sparse rows of the linear map q ↦ u(P0) − u(P1) (3 rows) for points at offsets a0 on body
     b0 and a1 on body b1 — precomputed once so that the element kernels are plain sparse dot
     products. Returns (idx, val) lists of 3 lists each."""
-    cols = [[], [], []]
-    e = np.zeros(n_q)
-    for j in range(n_q):
-        e[j] = 1.0
-        p0 = point_motion(e, kind, dof, parent_dof, pivot, b0, *a0)
-        p1 = point_motion(e, kind, dof, parent_dof, pivot, b1, *a1)
-        e[j] = 0.0
-        for r in range(3):
-            c = p0[r] - p1[r]
-            if c != 0.0:
-                cols[r].append((j, c))
-    return cols
+    J = _difference_jacobian(kind, dof, parent_dof, pivot, n_q, b0, np.asarray(a0, float), b1,
+                             np.asarray(a1, float), -1)
+    return [_sparse(J[r]) for r in range(3)]
 
 
 def rotation_row(kind, dof, parent_dof, n_q, b0, b1, axis):
     """Sparse row of q ↦ θ_axis(b0) − θ_axis(b1)."""
-    out = []
-    e = np.zeros(n_q)
-    for j in range(n_q):
-        e[j] = 1.0
-        c = body_rotation(e, kind, dof, parent_dof, b0, axis) - body_rotation(e, kind, dof, parent_dof, b1, axis)
-        e[j] = 0.0
-        if c != 0.0:
-            out.append((j, c))
-    return out
+    z = np.zeros(3)
+    return _sparse(_difference_jacobian(kind, dof, parent_dof, np.zeros((len(kind), 3)), n_q, b0, z, b1, z,
+                                        axis)[0])
 
 
 def pack_rows(rows, width=None):
