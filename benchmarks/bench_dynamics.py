@@ -8,12 +8,15 @@ contact="detailed" integrated (`rail_env.mbs.multirate`: a detailed solve every 
 410 km/h and 200 km/h. All in the passive hunting limit cycle at 410 km/h (flange contact), the
 hardest case, unless said otherwise.
 
-The multirate error: 10 ms (one env step) from states of the limit cycle, the multirate scheme
-against the detailed element solved at every RK stage (``detailed_every = 0``): the largest
-difference of the wheelset lateral displacements, of the vertical wheel forces and of the total
-frictional power at the end.
+The multirate error: two 10 ms env steps from 8 phases of one hunting period (`PHASES`), the
+multirate scheme against the detailed element solved at every RK stage (``detailed_every = 0``):
+the difference of the wheelset lateral displacements and of the vertical wheel forces at the end
+and of the total frictional power over the window, mean and largest over the phases.
 
-Time per stage of the fast step, from separately compiled calls of the same kernels (`stages`).
+`simulate` end to end, against the integrator alone over the same 6 s in the same rounds.
+
+Time per stage of the fast step, from separately compiled calls of the same kernels
+(`stage_timing`).
 """
 
 from __future__ import annotations
@@ -59,14 +62,22 @@ def _case(n, dt, creep="hybrid", contact="fast", sim=1.0, repeat=5, every=4, spe
     return row
 
 
-def multirate_errors(states=(0.0, 0.05, 0.1, 0.15), rates=(1, 2, 4, 8)):
-    """{rate: (lateral [m], vertical force [N], power [-]) largest errors over the start states
-    (offsets [s] along the limit cycle after 1 s)} against the stage-wise reference."""
+#: start states of the multirate comparison: 8 phases over one hunting period (≈ 170 ms at
+#: 5.9 Hz) after 1 s on the limit cycle [s]; each compared over two 10 ms env steps
+PHASES = tuple(0.021 * k for k in range(8))
+N_ENV_STEPS = 2
+
+
+def multirate_errors(states=PHASES, rates=(1, 2, 4, 8)):
+    """{rate: (lateral [m], vertical force [N], power [-]) (N_STATES, 3) per start state} against
+    the stage-wise reference: the largest wheelset lateral deviation at the end, the largest
+    vertical wheel-force deviation at the end instant, the relative error of the total frictional
+    power averaged over the window."""
     m = build_model(passive_hunting_parameters(), dt=5e-4)
     s = static_state(m, 1, speed=SPEED, lateral=4e-3)
     step(m, s, n_sub=2000)
     lat = [m.dof_index(f"wheelset{k}", "y") for k in range(4)]
-    err = {r: np.zeros(3) for r in rates}
+    err = {r: [] for r in rates}
     t_prev = 0.0
     for t in states:
         step(m, s, n_sub=int(round((t - t_prev) / m.dt)))
@@ -76,13 +87,16 @@ def multirate_errors(states=(0.0, 0.05, 0.1, 0.15), rates=(1, 2, 4, 8)):
             md = dataclasses.replace(m, contact="detailed", detailed_every=r)
             st = s.copy()
             st.extra = {}
-            o = step(md, st, n_sub=20)
-            res[r] = (st.y[0, lat].copy(), o.contact_force[0, :, :, 2].copy(), o.frictional_power[0].sum())
+            power = 0.0
+            for _ in range(N_ENV_STEPS):
+                o = step(md, st, n_sub=20)
+                power += o.frictional_power[0].sum() / N_ENV_STEPS
+            res[r] = (st.y[0, lat].copy(), o.contact_force[0, :, :, 2].copy(), power)
         y0, f0, p0 = res[0]
         for r in rates:
             y, f, p = res[r]
-            err[r] = np.maximum(err[r], [np.abs(y - y0).max(), np.abs(f - f0).max(), abs(p / p0 - 1.0)])
-    return err
+            err[r].append([np.abs(y - y0).max(), np.abs(f - f0).max(), abs(p / p0 - 1.0)])
+    return {r: np.array(e) for r, e in err.items()}
 
 
 def _multirate_rows() -> list[Row]:
@@ -90,26 +104,15 @@ def _multirate_rows() -> list[Row]:
     err = multirate_errors()
     wall = time.perf_counter() - t0
     rows = []
-    for r, (dy, dfz, dp) in err.items():
-        rows.append(Row(f"multirate error, detailed solved every {r} step(s) ({r * 0.5:g} ms), 10 ms from 4 limit-cycle "
-                        "states", wall / len(err), wall / len(err), wall / len(err), budget="against every RK stage",
-                        note=f"lateral {dy * 1e6:.1f} µm, vertical wheel force {dfz * 1e-3:.2f} kN, "
-                             f"frictional power {dp * 100:.2f} %; time: the whole comparison / {len(err)}"))
+    for r, e in err.items():
+        mx, mean = e.max(axis=0), e.mean(axis=0)
+        rows.append(Row(f"multirate error, detailed solved every {r} step(s) ({r * 0.5:g} ms), "
+                        f"{10 * N_ENV_STEPS} ms from {len(e)} phases of the limit cycle", wall / len(err), wall / len(err),
+                        wall / len(err), budget="against every RK stage",
+                        note=f"mean / largest over the phases: lateral {mean[0] * 1e6:.0f} / {mx[0] * 1e6:.0f} µm, "
+                             f"vertical wheel force {mean[1] * 1e-3:.1f} / {mx[1] * 1e-3:.1f} kN, frictional power "
+                             f"{mean[2] * 100:.1f} / {mx[2] * 100:.1f} %; time: the whole comparison / {len(err)}"))
     return rows
-
-
-def _stage_rows() -> list[Row]:
-    """Time per stage of the fast coach's step (`stage_timing`), each as a share of the RHS."""
-    import stage_timing
-
-    m = build_model(passive_hunting_parameters(), dt=5e-4)
-    s = static_state(m, 1, speed=SPEED, lateral=5e-3)
-    step(m, s, n_sub=2000)
-    t = stage_timing.measure(m, s)
-    total = t["right-hand side (all of them)"]
-    load = _load()
-    return [Row(f"stage: {name}" + (" (one evaluation)" if name != "RK4 step with monitors" else ""), sec, sec, sec,
-                ratio=sec / total, note=f"ratio = share of one right-hand side; {load}") for name, sec in t.items()]
 
 
 def _simulate_rows() -> list[Row]:
