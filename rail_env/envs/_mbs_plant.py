@@ -206,6 +206,18 @@ class MbsPlant:
             ok = ok & info["converged"]
         return ok
 
+    def contact_fields_source(self) -> str:
+        """What `contact_fields` shows, in words (the recorders log it beside the fields)."""
+        if self.model.contact == "detailed":
+            return ("contact='detailed': the fields the step used: the detailed element's last solve (its own "
+                    "grid; non-Hertzian normal and steady-rolling tangential problem, paper eq. 29-43).")
+        return ("contact='fast': the step's Hertz ellipse (the pressure the step used), with FASTSIM's "
+                "traction, slip map and power density on a 24 x 24 grid at the step's creepages. The step's "
+                "own tangential forces come from its creep law (" + self.model.config.creep + "; hybrid: Polach "
+                "on the tread, a coarse FASTSIM on the flange), so the traction shown is an illustration: "
+                "integrate it and it need not equal the step's force. Use contact='detailed' for the fields the "
+                "dynamics used.")
+
     def contact_fields(self, member, contacts):
         """Fields of the heaviest patch of each requested wheel: for contact="detailed" those the
         detailed element computed in the last step (its grid); for "fast" FASTSIM's on a 24 × 24

@@ -89,4 +89,5 @@ class Plant(Protocol):
     #   contact_position() -> (N, 4, 2, 3) [m], track frame,
     #   relative to the coach centre;  contact_fields(member, contacts) -> list of dicts (or None
     #   for a contact without patch) with "pressure" (nx, ny) [Pa], "traction" (2, nx, ny) [Pa],
-    #   "slip" (nx, ny) bool, "power_density" (nx, ny) [W/m²], for contacts [(wheelset, side)].
+    #   "slip" (nx, ny) bool, "power_density" (nx, ny) [W/m²], for contacts [(wheelset, side)];
+    #   contact_fields_source() -> str, what those fields are (logged beside them).

@@ -49,6 +49,9 @@ class _Logging:
             names = tuple(f"wheelset{i}/{_SIDES[s]}" for i, s in self.contacts)
             recorder = Recorder(path, spawn=spawn, url=url, fields=names)
         self.recorder = recorder
+        plant = getattr(getattr(self.env.unwrapped, "batch", None), "plant", None)
+        if self.contacts and hasattr(plant, "contact_fields_source") and hasattr(recorder, "log_note"):
+            recorder.log_note("contact_fields", plant.contact_fields_source())
         self.every = every
         self._steps = 0
         self._logged = 0  #: logged instants (the fields go with every field_every-th)

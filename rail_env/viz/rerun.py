@@ -19,7 +19,9 @@ Entity paths (values in display units, given in the path's last word where it is
   actuator); ``timeseries/reward``.
 - ``contact/wheelset{i}/{left,right}/{pressure_MPa, traction_MPa, slip, power_W_per_mm2}``
   (Tensor (nx, ny), x = rolling direction first): normal pressure, traction magnitude |τ|,
-  adhesion (0) / slip (1) map and frictional power density of one contact patch.
+  adhesion (0) / slip (1) map and frictional power density of one contact patch;
+  ``notes/contact_fields`` (TextDocument, static): what those fields are — the detailed
+  element's own for contact="detailed", an illustration at the step's Hertz patch for "fast".
 
 Writing a file goes to a temporary name in the same directory and is renamed on ``close()``, so an
 interrupted run never leaves a half-written ``.rrd`` under the final name. Needs the ``viz`` extra.
@@ -184,6 +186,11 @@ class Recorder:
                                                           albedo_factor=[200, 120, 60]), static=True)
             rec.log(f"{base}/axle", rr.LineStrips3D([[[0, -TAPE_Y, 0], [0, TAPE_Y, 0]]], radii=0.08),
                     static=True)
+
+    def log_note(self, name: str, text: str) -> None:
+        """A static markdown note ``notes/<name>`` (e.g. where the contact fields come from)."""
+        self.rec.log(f"notes/{name}", self._rr.TextDocument(text, media_type=self._rr.MediaType.MARKDOWN),
+                     static=True)
 
     # -- per step --------------------------------------------------------------------------------
     def set_time(self, t: float, step: int | None = None) -> None:

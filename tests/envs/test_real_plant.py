@@ -187,3 +187,6 @@ def test_detailed_contact_env_is_integrated():
     assert f["pressure"].max() > 0.5e9  # a wheel–rail contact: GPa
     # the step's outputs are that solve's: its patches' normal forces sum to the wheel's
     np.testing.assert_allclose(sum(p["normal_force"] for p in patches), plant.out.normal_force[0, 0, 1], rtol=1e-12)
+    # what the recorders log beside the fields says so; the fast plant's calls its own an illustration
+    assert "the fields the step used" in plant.contact_fields_source()
+    assert "illustration" in fast._batch.plant.contact_fields_source()

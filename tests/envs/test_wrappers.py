@@ -76,6 +76,10 @@ def test_recorded_fields_real_plant(tmp_path):
     yj = -b + (np.arange(ny) + 0.5) * 2 * b / ny
     dA = (2 * a * np.sqrt(1 - (yj / b) ** 2) / nx) * (2 * b / ny)  # element area of strip j
     assert (p * dA[None, :]).sum() == pytest.approx(N, rel=0.02)
+    # and the recording says what these fields are: the step's Hertz pressure, FASTSIM's traction
+    # as an illustration (the step's own tangential forces come from its creep law)
+    note = " ".join(str(v) for _, _, v in read_rrd(path)["/notes/contact_fields"])
+    assert "contact='fast'" in note and "illustration" in note and "hybrid" in note
 
 
 @needs_step
