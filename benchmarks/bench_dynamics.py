@@ -115,6 +115,20 @@ def _multirate_rows() -> list[Row]:
     return rows
 
 
+def _stage_rows() -> list[Row]:
+    """Time per stage of the fast coach's step (`stage_timing`), each as a share of the RHS."""
+    import stage_timing
+
+    m = build_model(passive_hunting_parameters(), dt=5e-4)
+    s = static_state(m, 1, speed=SPEED, lateral=5e-3)
+    step(m, s, n_sub=2000)
+    t = stage_timing.measure(m, s)
+    total = t["right-hand side (all of them)"]
+    load = _load()
+    return [Row(f"stage: {name}" + (" (one evaluation)" if name != "RK4 step with monitors" else ""), sec, sec, sec,
+                ratio=sec / total, note=f"ratio = share of one right-hand side; {load}") for name, sec in t.items()]
+
+
 def _simulate_rows() -> list[Row]:
     """`simulate("hunting", duration=6)` end to end (building the model, the static state, the
     compiled recording loop, the result), interleaved with its reference: the integrator alone

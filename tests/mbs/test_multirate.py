@@ -68,7 +68,8 @@ def test_multirate_against_stagewise(detailed_hunting, limit_cycle):
     step, 2 ms) of the reference, in a motion of ±7 mm that moves ~2.6 mm in these 10 ms. The
     instantaneous vertical wheel forces at the end are not compared: a flange impact rings in
     them, and their sum differs by 4 % (every step) and 19 % (every 4th) at that instant. The error grows with the interval between solves
-    (benchmarks/bench_dynamics.py tabulates 1, 2, 4 and 8 steps over four states)."""
+    (benchmarks/bench_dynamics.py tabulates 1, 2, 4 and 8 steps over two env steps from eight
+    phases of the cycle: at every 4th step 70 µm on average, 152 µm at the worst phase)."""
     ref, ref_out = _run(detailed_hunting, limit_cycle, 20, 0)
     assert ref_out.info["solves"] == 4 * 20 + 1
     lat = [detailed_hunting.dof_index(f"wheelset{k}", "y") for k in range(4)]
