@@ -78,8 +78,10 @@ def test_interrupted_experiment_keeps_finished_trials_and_resumes_from_checkpoin
         # the short trial's run is complete on disk (final model synced at its end) ...
         _wait(proc, lambda: list(exp.glob("*total_timesteps=256*/sb3/final_model_vecnormalize.npz")),
               "the short trial finished")
-        # ... and the long one has a 2nd checkpoint: it went on after its 1st report, so Tune has
-        # taken that report (and its checkpoint) into the experiment state
+        # ... and the long one has a 2nd checkpoint on disk: it went on after its 1st report, which
+        # gives the driver time to take that report (and its checkpoint) into the experiment
+        # state. Which checkpoint the saved state holds at Ctrl-C is Tune's timing: the 1st or a
+        # later one (both seen), and the restored trial continues from that one.
         _wait(proc, lambda: list(exp.glob("*total_timesteps=2048*/checkpoint_000001/state.json")),
               "the long trial checkpointed")
         proc.send_signal(signal.SIGINT)  # Ctrl-C: Tune stops the trials and saves its state
@@ -97,7 +99,7 @@ def test_interrupted_experiment_keeps_finished_trials_and_resumes_from_checkpoin
 
     done = run_python(cli + ["--resume"], env=ENV, timeout=300)
     resumed = json.loads((Path(long["trial_dir"]) / "sb3" / "config.json").read_text())
-    assert "/checkpoint_0000" in resumed["resume"] and resumed["total_timesteps"] <= 2048 - 512
+    assert "/checkpoint_0000" in resumed["resume"] and resumed["total_timesteps"] <= 2048 - 256
     assert "best trial (eval_mean_reward, max)" in done.stdout
     assert _snapshot(Path(short["trial_dir"])) == kept, "the finished trial was run again"
     rows = _table(exp)
@@ -123,7 +125,7 @@ def test_interrupted_experiment_keeps_finished_trials_and_resumes_from_checkpoin
             # after that checkpoint. A report logged just before Ctrl-C whose checkpoint Tune's
             # saved state had not taken in yet comes once more (Tune restores from the state).
             start = budget - resumed["total_timesteps"]  # the steps of the checkpoint it was given
-            assert start >= 512 and start % 256 == 0, resumed
+            assert start >= 256 and start % 256 == 0, resumed
             after = [*range(start + 256, budget + 1, 256), budget]
             assert any(steps == [*range(256, last + 1, 256), *after]
                        for last in range(start, budget, 256)), (start, steps)
