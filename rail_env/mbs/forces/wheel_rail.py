@@ -92,6 +92,13 @@ def _f(tab, i0, w, k, f):
 def _branch_gap(tab, n_u, u0, du, u, phl, psl, zrel, k):
     """(ok, i1, w1, gap) of branch k at the pose (u, φ_l, ψ_l, z − z_t); table at roll F_ROLL."""
     i0, w0 = _locate(n_u, u0, du, u)
+    return _branch_gap_at(tab, n_u, u0, du, i0, w0, u, phl, psl, zrel, k)
+
+
+@njit(cache=True, inline="always")
+def _branch_gap_at(tab, n_u, u0, du, i0, w0, u, phl, psl, zrel, k):
+    """`_branch_gap` with u's row i0 and weight w0 given (the same for every branch of a wheel:
+    `_scan` locates u once, 8 % of the scan)."""
     if not _ok(tab, i0, k):
         return False, 0, 0.0, INVALID_GAP
     # sin Δφ, 1 − cos Δφ to 4th order (|Δφ| < 0.05: relative error < 1e-9); products with the
@@ -126,8 +133,9 @@ def _law(tab, i1, w1, k, dv):
 @njit(cache=True, inline="always")
 def _scan(tab, u0, du, u, phl, psl, zrel, b):
     """Gap, lever, row and weight of every branch into b (n_branch, 4) (INVALID_GAP where none)."""
+    i0, w0 = _locate(tab.shape[0], u0, du, u)
     for k in range(tab.shape[1]):
-        ok, i1, w1, gk = _branch_gap(tab, tab.shape[0], u0, du, u, phl, psl, zrel, k)
+        ok, i1, w1, gk = _branch_gap_at(tab, tab.shape[0], u0, du, i0, w0, u, phl, psl, zrel, k)
         b[k, 0] = gk if ok else INVALID_GAP
         b[k, 1] = _f(tab, i1, w1, k, F_LEVER) if ok else 0.0
         b[k, 2] = i1
