@@ -136,9 +136,7 @@ def _simulate_rows() -> list[Row]:
     from rail_env.mbs.simulation import simulate
 
     for oi in (1e-3, 5e-4):
-        simulate("hunting", duration=0.5, output_interval=oi)  # compile
-        r = simulate("hunting", duration=0.1, output_interval=oi)
-        m = r.info["model"]
+        m = simulate("hunting", duration=0.5, output_interval=oi).info["model"]  # (compiles)
         ends, refs = [], []
         for _ in range(5):
             t0 = time.perf_counter()

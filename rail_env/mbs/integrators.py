@@ -193,9 +193,10 @@ class Outputs(NamedTuple):
 # without reference counting, as `_substeps` and for the same reason: its calls pass the model
 # tuple A (to `_substeps` and `rhs`) once per member and call
 @njit(cache=True, _nrt=False, error_model="numpy")
-def _advance_one(A, B, O, m, n_sub, dt, scratch):
+def _advance_one(A, B, O, m, n_sub, dt, scratch, k1_ready=False):
     """Advance member m of the `Members` B by n_sub steps, its outputs into the `Outputs` O;
-    scratch from `_scratch`."""
+    scratch from `_scratch`. ``k1_ready``: the scratch still holds this member's end-state
+    right-hand side of the previous call, nothing having changed since (`_record_samples`)."""
     k, w, start, e_fric = scratch
     for i in range(e_fric.shape[0]):
         for j in range(e_fric.shape[1]):
@@ -208,7 +209,7 @@ def _advance_one(A, B, O, m, n_sub, dt, scratch):
     hq = B.hq[m]
     hw = B.hw[m]
     done = _substeps(A, y, B.t[m:m + 1], speed, rate, u, mu, hq, hw, n_sub, dt, B.timer[m], B.flags[m], k[0], k[1],
-                     k[2], k[3], k[4], k[5], w, start, e_fric)
+                     k[2], k[3], k[4], k[5], w, start, e_fric, k1_ready)
     # outputs at the end state (element-wise copies: a slice assignment may allocate)
     k1 = k[0]
     rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, hq, hw, k1, w)
@@ -265,48 +266,32 @@ def advance_recorded(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec
     (n_out, n_y), rec_wheel (n_out, n_ws, 2, N_OUT), rec_power (n_out, n_ws, 2) [W] (mean over
     the interval before the sample), rec_stroke (n_out, n_yd) [m]. Stops after the sample at
     which the coach diverged; returns the number of samples recorded."""
-    k, w, start, e_fric = _scratch(A, B.y.shape[1], rec_wheel.shape[1:], rec_power.shape[1:])
-    return _record_samples(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec_power, rec_stroke, k, w,
-                           start, e_fric)
+    n_ws = rec_wheel.shape[1]
+    scratch = _scratch(A, B.y.shape[1], rec_wheel.shape[1:], rec_power.shape[1:])
+    unrecorded = (np.zeros((1, n_ws, 2, A.wr_table.shape[1], 4)), np.zeros((1, A.n_yd)), np.zeros((1, A.n_q)))
+    return _record_samples(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec_power, rec_stroke, scratch,
+                           unrecorded)
 
 
 # The sample loop of `advance_recorded`, without reference counting (as `_substeps`): a call per
 # sample from a function with it passed the model tuple A (~50 arrays) with an atomic increment
 # and decrement per array each time, which cost as much as the sample's steps at one step per
 # sample (measured: 224 against 124 ms for simulate("hunting", duration=6) at 0.5 against 100 ms
-# output intervals). The same operations as `_advance_one`: the trajectory keeps its bits.
+# output intervals). Each sample is one `_advance_one` writing into the records' rows (views).
 @njit(cache=True, _nrt=False, error_model="numpy")
-def _record_samples(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec_power, rec_stroke, k, w, start,
-                    e_fric):
+def _record_samples(A, B, n_out, n_sub, dt, rec_t, rec_v, rec_y, rec_wheel, rec_power, rec_stroke, scratch,
+                    unrecorded):
+    branch, force, acc = unrecorded
     y = B.y[0]
-    speed = B.speed[0:1]
-    rate = B.rate[0:1]
-    u = B.u[0]
-    mu = B.mu[0]
-    hq = B.hq[0]
-    hw = B.hw[0]
-    k1 = k[0]
-    wheel = w[1]
     for i in range(n_out):
-        for a in range(e_fric.shape[0]):
-            for b in range(e_fric.shape[1]):
-                e_fric[a, b] = 0.0
+        O = Outputs(rec_wheel[i:i + 1], branch, rec_stroke[i:i + 1], force, acc, rec_power[i:i + 1])
         # from the second sample on, the first stage of the interval is the previous sample's
         # end-state evaluation: reused, so recording costs no extra right-hand side
-        done = _substeps(A, y, B.t[0:1], speed, rate, u, mu, hq, hw, 0 if i == 0 else n_sub, dt, B.timer[0],
-                         B.flags[0], k1, k[1], k[2], k[3], k[4], k[5], w, start, e_fric, i > 0)
-        rhs(A, y, max(speed[0], V_MIN), rate[0], u, mu, hq, hw, k1, w)  # outputs at the sample
-        for a in range(wheel.shape[0]):
-            for b in range(wheel.shape[1]):
-                for c in range(wheel.shape[2]):
-                    rec_wheel[i, a, b, c] = wheel[a, b, c]
-                rec_power[i, a, b] = e_fric[a, b] / (done * dt) if done > 0 else wheel[a, b, O_P]
-        for a in range(rec_stroke.shape[1]):
-            rec_stroke[i, a] = w[3][a]
+        _advance_one(A, B, O, 0, 0 if i == 0 else n_sub, dt, scratch, i > 0)
         for a in range(y.shape[0]):
             rec_y[i, a] = y[a]
         rec_t[i] = B.t[0]
-        rec_v[i] = speed[0]
+        rec_v[i] = B.speed[0]
         if B.flags[0, 1] != 0:
             return i + 1
     return n_out
