@@ -191,8 +191,9 @@ class Outputs(NamedTuple):
 
 
 # without reference counting, as `_substeps` and for the same reason: its calls pass the model
-# tuple A (to `_substeps` and `rhs`) once per member and call
-@njit(cache=True, _nrt=False, error_model="numpy")
+# tuple A (to `_substeps` and `rhs`) once per member and call. Inlined into its callers: as a
+# call of its own, once per recorded sample, it made simulate 4 % slower (interleaved A/B)
+@njit(cache=True, _nrt=False, error_model="numpy", inline="always")
 def _advance_one(A, B, O, m, n_sub, dt, scratch, k1_ready=False):
     """Advance member m of the `Members` B by n_sub steps, its outputs into the `Outputs` O;
     scratch from `_scratch`. ``k1_ready``: the scratch still holds this member's end-state
