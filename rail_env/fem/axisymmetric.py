@@ -412,7 +412,7 @@ def axisymmetric_modes(outline, *, E: float, nu: float, rho: float, max_frequenc
         raise ValueError(f"axis_masses: expected rows (y [m], mass [kg] >= 0), got {am!r}")
     if not cache:
         return _build(pts, E, nu, rho, fmax, ks, h, am)
-    parts = {"outline": pts, "E": E, "nu": nu, "rho": rho, "max_frequency": fmax, "harmonics": list(ks),
+    parts = {"outline": pts, "E": E, "nu": nu, "rho": rho, "max_frequency": fmax, "harmonics": None if ks is None else list(ks),
              "element_size": h, "axis_masses": am}
     arrays = _cache.load_or_build("axisymmetric", parts, lambda: _build(pts, E, nu, rho, fmax, ks, h, am).arrays(),
                                   sources=("fem",))
