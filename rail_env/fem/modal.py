@@ -122,6 +122,18 @@ class ModalBasis:
             })
         return rows
 
+    def truncated(self, max_frequency: float) -> "ModalBasis":
+        """The basis with the modes up to ``max_frequency`` [Hz] only (both members of a double
+        mode together), the same mesh and body; ``max_frequency`` must not exceed this basis's."""
+        f = float(max_frequency)
+        if not 0.0 < f <= self.max_frequency:
+            raise ValueError(f"max_frequency: must lie in (0, {self.max_frequency}] Hz (the basis's own "
+                             f"limit), got {max_frequency}")
+        keep = self.frequencies <= f
+        keep |= keep[self.partner]
+        return dataclasses.replace(self, frequencies=self.frequencies[keep], harmonics=self.harmonics[keep],
+                                   family=self.family[keep], shapes=self.shapes[keep], max_frequency=f)
+
     # --- files -------------------------------------------------------------------------------
     def arrays(self) -> dict:
         """The basis as named arrays (what `save` writes and the cache holds)."""

@@ -44,7 +44,20 @@ the χ̈ coupling; without the spin-inertia terms (``gyroscopic=False``, the pap
 alone) the natural frequencies seen in the θ-fixed frame are exactly ω ± kχ̇.
 
 Coupling points (Fig. 7 and Fig. 11): the two wheel–rail contacts (tape circle, θ = π) and the
-two axle bearings (journal centres on the axis, where only k = 0, 1 move).
+two axle bearings (journal centres on the axis, where only k = 0, 1 move). The coupling
+coordinates (`coupling_coordinates`) are their displacements plus the rim rotations at the
+contacts; `static_flexibility` and `residual_flexibility` give the static correction of a basis
+cut off at any frequency (`cut_off`; `rail_env.fem.static_flexibility`).
+
+Mass properties (issue #16). The FE body (1788 kg, spin 113.2 kg m², tilt 976 kg m²) and
+`VehicleParameters` (1813 / 112 / 1120, the Manchester benchmark's) differ. The reference for
+the rigid-body motion is `VehicleParameters`, in both models: the paper's point is the rigid
+against the elastic model of the same coach, and a stiffened elastic model can only reproduce
+the rigid one if their rigid-body masses agree. The free–free modes are orthogonal to the
+rigid-body motion (mean-axis frame), so the FE body supplies the deformation only. Its outline
+cannot meet all three reference numbers at once (`rail_env.fem.wheelset_geometry`: the reference
+evidently includes non-rotating parts), and the gap (−1.4 % mass, −13 % tilt inertia) is mass
+that the modes do not carry.
 """
 
 from __future__ import annotations
@@ -60,6 +73,10 @@ from rail_env.constants import STEEL_E, STEEL_NU, STEEL_RHO
 
 #: names of the default coupling points, in order
 COUPLING_NAMES = ("wheel_rail_left", "wheel_rail_right", "bearing_left", "bearing_right")
+#: the rim rotations at each wheel–rail coupling point, right-handed about the axes of A [rad]:
+#: roll (about x, the tread line's inclination), pitch (about y, the tread's slope along the
+#: rolling direction), yaw (about z, the rim's lateral bending along the rolling direction)
+RIM_ROTATIONS = ("roll", "pitch", "yaw")
 #: default modal damping ratio [-] (light structural damping of a shrink-fitted steel wheelset,
 #: typically 0.1–2 %; an assumption, not from the paper)
 DEFAULT_DAMPING = 0.01
@@ -108,6 +125,9 @@ class ElasticWheelset:
     damping_ratio: float = DEFAULT_DAMPING  #: modal damping ratio ζ [-] (same for all modes)
     coupling_points: np.ndarray = field(default_factory=default_coupling_points)  #: (n_c, 3) (r [m], y [m], θ [rad])
     gyroscopic: bool = True  #: include the spin-inertia terms (Coriolis, Euler, softening, prestress, centrifugal load)
+    #: harmonics the static flexibility sums (`static_flexibility`); None: those of ``basis``.
+    #: `cut_off` keeps the full basis's, so that the correction refers to the same body.
+    static_harmonics: tuple | None = None
 
     def __post_init__(self):
         in_range("damping_ratio", self.damping_ratio, 0.0, 1.0)
@@ -221,12 +241,10 @@ class ElasticWheelset:
         return self._spin["fc"]
 
     @cached_property
-    def tread_rotation_shapes(self) -> np.ndarray:
-        """(n_wheels, n) rotation of the tread line at each wheel–rail coupling point about the
-        rolling direction, per unit q*, positive when the rim inclines outwards (the field side
-        moves towards the rail) [rad/(m sqrt(kg))]; from the vertical displacements of two tread
-        nodes ±20 mm from the contact."""
-        rows = []
+    def _tread_nodes(self) -> list:
+        """Per wheel–rail coupling point (i, side, (inner node, field-side node), Δy [m]): the two
+        tread nodes ±20 mm from the contact that give the rim's roll."""
+        out = []
         nodes = self.basis.nodes
         bnd = np.unique(_boundary_nodes(self.basis))
         for i, (r, y, th) in enumerate(self.coupling_points):
@@ -240,10 +258,113 @@ class ElasticWheelset:
                 cand = cand[nodes[cand, 0] > r - 0.01] if len(cand) else cand
                 n = cand[np.argmax(nodes[cand, 0])] if len(cand) else int(np.argmin(np.abs(nodes[bnd, 1] - target)))
                 pick.append(int(n))
-            wz = [self.basis.cartesian(n, th)[2] for n in pick]
-            dy = nodes[pick[1], 1] - nodes[pick[0], 1]
-            rows.append(-side * (wz[1] - wz[0]) / dy)  # outward: field side (pick[1]) moves down
-        return np.array(rows)
+            out.append((i, side, tuple(pick), float(nodes[pick[1], 1] - nodes[pick[0], 1])))
+        return out
+
+    @property
+    def coupling_coordinates(self) -> tuple:
+        """Names of the coupling coordinates, in order: the displacements x, y, z (A frame) of
+        each coupling point, then the rim rotations (`RIM_ROTATIONS`) of each wheel–rail point."""
+        names = [f"{COUPLING_NAMES[c] if c < len(COUPLING_NAMES) else f'point{c}'}.{a}"
+                 for c in range(self.n_coupling) for a in "xyz"]
+        names += [f"{COUPLING_NAMES[i] if i < len(COUPLING_NAMES) else f'point{i}'}.{rot}"
+                  for i, _, _, _ in self._tread_nodes for rot in RIM_ROTATIONS]
+        return tuple(names)
+
+    @cached_property
+    def coupling_functionals(self) -> list:
+        """The coupling coordinates as linear functionals of the displacement field
+        (`rail_env.fem.static_flexibility`): the Cartesian displacements at the coupling nodes;
+        the roll from the vertical displacements of the two tread nodes (right-handed about x,
+        ∂w_z/∂y); pitch and yaw from the circumferential slopes at the contact: at the bottom of
+        the wheel (θ = π) the arc s = rθ runs against x, so θ_y = −∂w_z/∂x = +∂w_z/∂s and
+        θ_z = ∂w_y/∂x = −∂w_y/∂s (for θ = π; other azimuths take the same slopes)."""
+        from rail_env.fem.static_flexibility import cartesian_functional, circumferential_slope_functional
+
+        out = [cartesian_functional(n, th, a) for n, (_, _, th) in zip(self.coupling_nodes, self.coupling_points)
+               for a in range(3)]
+        for i, _, (n0, n1), dy in self._tread_nodes:
+            r, _, th = self.coupling_points[i]
+            z0, z1 = cartesian_functional(n0, th, 2)[0], cartesian_functional(n1, th, 2)[0]
+            out.append([(z1[0], z1[1], z1[2] / dy), (z0[0], z0[1], -z0[2] / dy)])
+            out.append(circumferential_slope_functional(self.coupling_nodes[i], th, r, 2))
+            yaw = circumferential_slope_functional(self.coupling_nodes[i], th, r, 1)[0]
+            out.append([(yaw[0], yaw[1], -yaw[2])])
+        return out
+
+    @cached_property
+    def coupling_matrix(self) -> np.ndarray:
+        """(n_cc, n) values of the modes at the coupling coordinates (`coupling_coordinates`)
+        [1/sqrt(kg), rad/(m sqrt(kg))]: the first 3 n_c rows are `coupling_shapes`."""
+        from rail_env.fem.static_flexibility import functional_values
+
+        return np.ascontiguousarray(functional_values(self.basis, self.coupling_functionals))
+
+    @cached_property
+    def tread_rotation_shapes(self) -> np.ndarray:
+        """(n_wheels, n) rotation of the tread line at each wheel–rail coupling point about the
+        rolling direction, per unit q*, positive when the rim inclines outwards (the field side
+        moves towards the rail) [rad/(m sqrt(kg))]; from the vertical displacements of two tread
+        nodes ±20 mm from the contact (the roll coupling coordinate, sign turned outward)."""
+        n3 = 3 * self.n_coupling
+        return np.array([-side * self.coupling_matrix[n3 + 3 * w]
+                         for w, (_, side, _, _) in enumerate(self._tread_nodes)])
+
+    @cached_property
+    def static_flexibility(self) -> np.ndarray:
+        """(n_cc, n_cc) exact static flexibility of the free wheelset at the coupling coordinates,
+        with inertia relief [m/N, rad/(N m), m/(N m)] (`rail_env.fem.static_flexibility`),
+        summed over `static_harmonics` (the harmonics above them are the contact's local
+        deformation). Cached on disk."""
+        from rail_env import _cache
+        from rail_env.fem.static_flexibility import static_flexibility
+
+        b = self.basis
+        ks = tuple(sorted({int(k) for k in b.harmonics})) if self.static_harmonics is None \
+            else tuple(int(k) for k in self.static_harmonics)
+        parts = {"nodes": np.asarray(b.nodes), "elements": np.asarray(b.elements), "E": float(b.E),
+                 "nu": float(b.nu), "rho": float(b.rho), "axis_masses": np.asarray(b.axis_masses, float),
+                 "coupling_points": self.coupling_points, "harmonics": list(ks)}
+        arrays = _cache.load_or_build(
+            "wheelset_flexibility", parts,
+            lambda: {"G": static_flexibility(b, self.coupling_functionals, harmonics=ks)},
+            sources=("fem", "mbs/elastic_wheelset.py"))
+        return arrays["G"]
+
+    @cached_property
+    def residual_flexibility(self) -> np.ndarray:
+        """(n_cc, n_cc) residual flexibility R = G − Φ Ω⁻² Φᵀ of the modes this wheelset keeps
+        against `static_flexibility` G: the quasi-static deformation of the truncated modes at
+        the coupling coordinates (static correction), symmetric positive semidefinite."""
+        from rail_env.fem.static_flexibility import residual_flexibility
+
+        return residual_flexibility(self.static_flexibility, self.coupling_matrix, self.omega)
+
+    def cut_off(self, max_frequency: float) -> "ElasticWheelset":
+        """This wheelset with the modes up to ``max_frequency`` [Hz] only; its
+        `residual_flexibility` then carries the rest, against the static flexibility of the
+        full basis's harmonics."""
+        import dataclasses
+
+        ks = self.static_harmonics
+        if ks is None:
+            ks = tuple(sorted({int(k) for k in self.basis.harmonics}))
+        return dataclasses.replace(self, basis=self.basis.truncated(max_frequency), static_harmonics=ks)
+
+    def static_response(self, loads, *, corrected: bool = True) -> np.ndarray:
+        """(B, n_cc) quasi-static values of the coupling coordinates under the generalised loads
+        ``loads`` (B, n_cc) conjugate to them (forces [N] at the points in A, moments [N m] about
+        the rim axes), without spin, with inertia relief: the kept modes' static deflection, plus
+        the residual flexibility's share with ``corrected`` (then exact for any cut-off)."""
+        F = np.atleast_2d(finite_array("loads", loads))
+        n_cc = len(self.coupling_functionals)
+        if F.shape[1] != n_cc:
+            raise ValueError(f"loads: expected shape (B, {n_cc}) (coupling_coordinates), got {F.shape}")
+        Phi = self.coupling_matrix
+        w = ((F @ Phi) / self.omega**2) @ Phi.T
+        if corrected:
+            w = w + F @ self.residual_flexibility
+        return w
 
     # ------------------------------------------------------------------ matrices
     @property
