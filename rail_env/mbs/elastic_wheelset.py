@@ -293,6 +293,79 @@ class ElasticWheelset:
         return out
 
     @cached_property
+    def running_surfaces(self) -> tuple:
+        """Per wheel–rail coupling point (wheel 0 left, 1 right) the mesh nodes of the wheel's
+        running surface, from the flange tip to the field-side chamfer, ordered by their distance
+        |y| from the wheelset centre: (nodes (m,) int64, |y| (m,) [m], r (m,) [m]). The contact
+        moves along this contour (tread, flange root, flange face)."""
+        nodes = self.basis.nodes
+        bnd = np.unique(_boundary_nodes(self.basis))
+        out = []
+        for r0, y0, _ in self.coupling_points[self.coupling_points[:, 0] > 0]:
+            side = np.sign(y0)
+            d = side * nodes[bnd, 1]  # distance from the centre, positive on this wheel
+            rim = bnd[(d > 0) & (nodes[bnd, 0] > r0 - 0.03)]
+            d = side * nodes[rim, 1]
+            tip = rim[np.argmax(nodes[rim, 0])]  # the flange tip: the largest radius
+            face = d.max()  # the field-side face (a vertical edge of the outline)
+            keep = (d >= side * nodes[tip, 1]) & (d < face - 1e-9)
+            sel = rim[keep]
+            # one node per distance: the outermost (the running surface, not the faces)
+            order = np.lexsort((-nodes[sel, 0], side * nodes[sel, 1]))
+            sel = sel[order]
+            dist = side * nodes[sel, 1]
+            first = np.concatenate([[True], np.diff(dist) > 1e-9])
+            sel = sel[first]
+            out.append((sel.astype(np.int64), side * nodes[sel, 1], nodes[sel, 0].copy()))
+        return tuple(out)
+
+    def tread_functionals(self, wheel: int, distance: float) -> list:
+        """The six coupling coordinates (x, y, z, then `RIM_ROTATIONS`) of wheel ``wheel`` (0 left,
+        1 right) at the point of its running surface ``distance`` [m] from the wheelset centre
+        (|y| in A; the contact's actual position, not the tape circle), at the bottom of the
+        wheel (θ = π): linear interpolation between the surface nodes; the roll from the vertical
+        displacements ±20 mm along the surface, as for the coupling points."""
+        from rail_env.fem.static_flexibility import cartesian_functional, circumferential_slope_functional
+
+        nodes, dist, rad = self.running_surfaces[int(in_range("wheel", wheel, 0, len(self.running_surfaces) - 1))]
+        d = float(in_range("distance", distance, dist[0], dist[-1]))
+        side = 1.0 if wheel == 0 else -1.0
+        th = np.pi
+
+        def at(x):  # [(node, weight)] of the surface point at distance x (clipped to the surface)
+            x = min(max(x, dist[0]), dist[-1])
+            i = int(np.clip(np.searchsorted(dist, x) - 1, 0, len(dist) - 2))
+            t = (x - dist[i]) / (dist[i + 1] - dist[i])
+            return [(int(nodes[i]), 1.0 - t), (int(nodes[i + 1]), t)], (1.0 - t) * rad[i] + t * rad[i + 1]
+
+        here, r = at(d)
+
+        def combine(make, points):
+            terms = []
+            for node, wgt in points:
+                for n, thn, w in make(node):
+                    terms.append((n, thn, w * wgt))
+            return terms
+
+        out = [combine(lambda n, a=a: cartesian_functional(n, th, a), here) for a in range(3)]
+        lo, _ = at(d - _TREAD_BASE)
+        hi, _ = at(d + _TREAD_BASE)
+        dy = side * (min(d + _TREAD_BASE, dist[-1]) - max(d - _TREAD_BASE, dist[0]))  # Δy in A
+        roll = combine(lambda n: cartesian_functional(n, th, 2), hi)
+        roll = [(n, thn, w / dy) for n, thn, w in roll]
+        roll += [(n, thn, -w / dy) for n, thn, w in combine(lambda n: cartesian_functional(n, th, 2), lo)]
+        out.append(roll)
+        out.append(combine(lambda n: circumferential_slope_functional(n, th, r, 2), here))
+        out.append([(n, thn, -w) for n, thn, w in combine(lambda n: circumferential_slope_functional(n, th, r, 1), here)])
+        return out
+
+    def tread_coupling(self, wheel: int, distance: float) -> np.ndarray:
+        """(6, n) values of the modes at the six coupling coordinates of `tread_functionals`."""
+        from rail_env.fem.static_flexibility import functional_values
+
+        return functional_values(self.basis, self.tread_functionals(wheel, distance))
+
+    @cached_property
     def coupling_matrix(self) -> np.ndarray:
         """(n_cc, n) values of the modes at the coupling coordinates (`coupling_coordinates`)
         [1/sqrt(kg), rad/(m sqrt(kg))]: the first 3 n_c rows are `coupling_shapes`."""

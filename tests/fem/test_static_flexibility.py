@@ -119,3 +119,26 @@ def test_default_wheelset_builds_through_the_cache(tmp_path, monkeypatch):
     assert ws.n_modes > 0
     np.testing.assert_array_equal(ws.basis.frequencies, again.basis.frequencies)
     assert list(tmp_path.glob("axisymmetric-*.npz"))
+
+
+def test_coupling_follows_the_contact_along_the_running_surface(wheelset):
+    """Issue #16: the mode shapes at the actual contact position on the tread, not at a fixed
+    tape-circle node."""
+    C = wheelset.coupling_matrix
+    n3 = 3 * wheelset.n_coupling
+    for w in range(2):
+        nodes, dist, rad = wheelset.running_surfaces[w]
+        assert np.all(np.diff(dist) > 0) and dist[0] < 0.70 < 0.80 < dist[-1]  # flange tip … field side
+        T = wheelset.tread_coupling(w, 0.75)  # the tape circle is a node: the coupling point itself
+        np.testing.assert_array_equal(T[:3], C[3 * w:3 * w + 3])
+        np.testing.assert_array_equal(T[4:], C[n3 + 3 * w + 1:n3 + 3 * w + 3])
+        np.testing.assert_allclose(T[3], C[n3 + 3 * w], atol=0.01 * np.abs(C[n3 + 3 * w]).max())  # roll stencil
+        # continuous along the surface, and different on the flange root
+        a, b = wheelset.tread_coupling(w, 0.73), wheelset.tread_coupling(w, 0.73 + 1e-7)
+        assert np.abs(a - b).max() < 1e-4 * np.abs(a).max()
+        assert np.abs(wheelset.tread_coupling(w, 0.70)[2] - T[2]).max() > 0.05 * np.abs(T[2]).max()
+    with pytest.raises(ValueError, match="distance"):
+        wheelset.tread_functionals(0, 0.5)
+    # the static vertical compliance grows from the tread towards the flange root
+    G = static_flexibility(wheelset.basis, wheelset.tread_functionals(0, 0.75) + wheelset.tread_functionals(0, 0.70))
+    assert G[8, 8] > 1.5 * G[2, 2]
