@@ -17,6 +17,13 @@ Body kinds (generalised coordinates, in this order):
   p (in the parent's frame) moves by u_c + θ_c × (p + a) + (ψ_b − ψ_c) e_z × a.
 - ``TRACK3``  y, z, φ — the simple track body of paper Fig. 6 (reference point at the top of
   rail on the centre line).
+- ``MODAL``  q*_1 … q*_n — the deformation of an elastic wheelset (`elastic_wheelset`, paper
+  eq. 18–27): the contact-fixed modal coordinates of the free–free modes, unit modal mass. Its
+  ``parent`` is the WHEELSET body whose axle frame 𝒜 carries it (the mean-axis frame: the rigid
+  motion stays the WHEELSET's), so an elastic wheelset is the pair. It moves the wheels' frames
+  at the contacts (`wheel_frame`), takes the contact forces there (`apply_wheel_wrench`) and at
+  the bearings (the primary springs' rows, `model`), and has its own elastic and spin forces
+  (`elastic_forces`).
 
 What a body kind gives the force elements: the motion of points on it (`point_motion`,
 `body_rotation`; the linear elements precompute them as sparse rows, `jacobian_rows`) and the
@@ -35,9 +42,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-RIGID6, WHEELSET, BOLSTER, TRACK3 = 0, 1, 2, 3
-#: number of generalised coordinates of each kind
-N_DOF = {RIGID6: 6, WHEELSET: 6, BOLSTER: 1, TRACK3: 3}
+RIGID6, WHEELSET, BOLSTER, TRACK3, MODAL = 0, 1, 2, 3, 4
+#: number of generalised coordinates of each kind (MODAL: its number of modes)
+N_DOF = {RIGID6: 6, WHEELSET: 6, BOLSTER: 1, TRACK3: 3, MODAL: 0}
 #: names of the coordinates of each kind
 DOF_NAMES = {
     RIGID6: ("x", "y", "z", "roll", "pitch", "yaw"),
@@ -65,13 +72,24 @@ class Body:
     position: tuple  #: nominal CoG / reference point (x, y, z) [m] in the coach frame, z above rail
     parent: int = GROUND  #: BOLSTER: index of the carbody it rides on
     held: tuple = ()  #: coordinates held at zero by the drive (e.g. ("x",) for the carbody)
+    n_modes: int = 0  #: MODAL: number of modal coordinates
 
     @property
     def n_dof(self) -> int:
-        return N_DOF[self.kind]
+        return N_DOF[self.kind] + (self.n_modes if self.kind == MODAL else 0)
+
+    @property
+    def dof_names(self) -> tuple:
+        """Names of this body's coordinates (MODAL: "mode0", "mode1", …)."""
+        if self.kind == MODAL:
+            return tuple(f"mode{j}" for j in range(self.n_modes))
+        return DOF_NAMES[self.kind]
 
     def mass_diagonal(self) -> np.ndarray:
-        """Diagonal of the mass matrix over this body's coordinates [kg, kg m²]."""
+        """Diagonal of the mass matrix over this body's coordinates [kg, kg m²; MODAL: 1, the
+        modes are mass-normalised]."""
+        if self.kind == MODAL:
+            return np.ones(self.n_modes)
         m, (ix, iy, iz) = self.mass, self.inertia
         return np.array({RIGID6: [m, m, m, ix, iy, iz], WHEELSET: [m, m, m, ix, iy, iz],
                          BOLSTER: [iz], TRACK3: [m, m, ix]}[self.kind], dtype=float)
@@ -279,6 +297,58 @@ def gyroscopic(A, v, Q):
         Q[d + 5] -= h * v[d + 3]
 
 
+@njit(cache=True, inline="always")
+def elastic_forces(A, q, v, Q):
+    """The MODAL bodies' own forces into Q: elasticity, modal damping and the spin terms of the
+    modes in contact-fixed coordinates (`elastic_wheelset` docstring; unit modal mass, so Q is
+    q̈* once the coupling forces are in):
+
+        χ̇² f_c − 2ζω v − (ω² − k²χ̇²) q* + 2kχ̇ J q̇* + kχ̈ J q* − χ̇ G v − ½χ̈ G q* − χ̇² (K_g − S) q*
+
+    with v = q̇* − kχ̇ J q*. χ̇ is the parent wheelset's spin rate and χ̈ its spin acceleration
+    from the torques already in Q (run this stage last)."""
+    for i in range(A.ws_mdof.shape[0]):
+        m = A.ws_mdof[i]
+        if m < 0:
+            continue
+        d = A.dof[A.wr_ws[i]]
+        cd = v[d + 4]
+        cdd = A.minv[d + 4] * Q[d + 4]
+        n = A.ew_kj.shape[0]
+        for j in range(n):
+            p = A.ew_partner[j]
+            jq = A.ew_kj[j] * q[m + p]
+            jqd = A.ew_kj[j] * v[m + p]
+            vj = v[m + j] - cd * jq
+            g = 0.0
+            for r in range(A.ew_g_ptr[j], A.ew_g_ptr[j + 1]):
+                c = A.ew_g_col[r]
+                g += A.ew_g_val[r] * (cd * (v[m + c] - cd * A.ew_kj[c] * q[m + A.ew_partner[c]]) + 0.5 * cdd * q[m + c])
+            for r in range(A.ew_p_ptr[j], A.ew_p_ptr[j + 1]):
+                g += cd * cd * A.ew_p_val[r] * q[m + A.ew_p_col[r]]
+            kc = A.ew_k[j] * cd
+            w = A.ew_omega[j]
+            Q[m + j] += (cd * cd * A.ew_fc[j] - 2.0 * A.ew_zeta * w * vj - (w * w - kc * kc) * q[m + j]
+                         + 2.0 * cd * jqd + cdd * jq - g)
+
+
+@njit(cache=True)
+def elastic_energy(A, q, v):
+    """The MODAL bodies' elastic energy at their parents' spin rates [J]: Σ ½ (ω² − k²χ̇²) q*²,
+    with `rhs.energy`'s ½ q̇*² the Jacobi integral of the modes at constant χ̇ without the spin
+    inertia terms (``gyroscopic=False``), conserved with damping and friction off."""
+    e = 0.0
+    for i in range(A.ws_mdof.shape[0]):
+        m = A.ws_mdof[i]
+        if m < 0:
+            continue
+        cd = v[A.dof[A.wr_ws[i]] + 4]
+        for j in range(A.ew_kj.shape[0]):
+            kc = A.ew_k[j] * cd
+            e += 0.5 * (A.ew_omega[j] ** 2 - kc * kc) * q[m + j] ** 2
+    return e
+
+
 # --- the wheel–rail coupling -----------------------------------------------------------------
 # The wheel–rail elements (fast and detailed) see the bodies only through these four kernels:
 # the wheel's frame (the frame its profile is fixed in) and the rail's, each with its velocity,
@@ -288,12 +358,52 @@ def gyroscopic(A, v, Q):
 
 
 @njit(cache=True, inline="always")
+def _rim(A, q, v, i, s):
+    """The deformation of wheel s of elastic wheelset i at its contact coupling node (the tape
+    circle at the bottom of the wheel): displacement (x, y, z) [m] and rim roll and yaw [rad] in
+    the axle frame 𝒜, and their rates as the material particle there sees them (paper eq. 23–26:
+    modal velocity q̇* − kχ̇ J q*, plus ω_𝒜ℬ × w with ω_𝒜ℬ = (0, χ̇, 0))."""
+    m = A.ws_mdof[i]
+    chid = v[A.dof[A.wr_ws[i]] + 4]
+    phi = A.ew_phi[s]
+    wx = wy = wz = rx = rz = 0.0
+    vx = vy = vz = vrx = vrz = 0.0
+    for j in range(A.ew_kj.shape[0]):
+        qj = q[m + j]
+        vj = v[m + j] - chid * A.ew_kj[j] * q[m + A.ew_partner[j]]
+        wx += phi[0, j] * qj
+        wy += phi[1, j] * qj
+        wz += phi[2, j] * qj
+        rx += phi[3, j] * qj
+        rz += phi[5, j] * qj
+        vx += phi[0, j] * vj
+        vy += phi[1, j] * vj
+        vz += phi[2, j] * vj
+        vrx += phi[3, j] * vj
+        vrz += phi[5, j] * vj
+    return (wx, wy, wz, rx, rz), (vx + chid * wz, vy, vz - chid * wx, vrx + chid * rz, vrz - chid * rx)
+
+
+@njit(cache=True, inline="always")
 def wheel_frame(A, q, v, i, s):
     """The frame of the profile of wheel s (0 left, 1 right) of wheelset i: its pose (y, z, φ, ψ)
     [m, rad] from the nominal position and its velocity (ẋ, ẏ, ż, φ̇, χ̇, ψ̇) [m/s, rad/s]
-    (A: the model arrays; q, v (n_q,)). WHEELSET: the axle frame 𝒜, the same for both wheels."""
+    (A: the model arrays; q, v (n_q,)). WHEELSET: the axle frame 𝒜, the same for both wheels.
+    With a MODAL body (elastic wheelset): the rim at the contact moves by its deformation w and
+    rotates by its roll and yaw about the coupling node c = (0, σb_c, −r_c) — the rim section a
+    rigid body at the node, so the frame is 𝒜 moved by w and rotated about c (a rotation δφ about
+    c is one about the centre less (r_c δφ, σ b_c δφ) in (y, z); a yaw δψ about c less −σ b_c δψ̇
+    in ẋ)."""
     d = A.dof[A.wr_ws[i]]
-    return (q[d + 1], q[d + 2], q[d + 3], q[d + 5]), (v[d], v[d + 1], v[d + 2], v[d + 3], v[d + 4], v[d + 5])
+    if A.ws_mdof[i] < 0:
+        return (q[d + 1], q[d + 2], q[d + 3], q[d + 5]), (v[d], v[d + 1], v[d + 2], v[d + 3], v[d + 4], v[d + 5])
+    sig = 1.0 - 2.0 * s
+    rc = A.ew_node[0]
+    bc = sig * A.ew_node[1]
+    (wx, wy, wz, rx, rz), (vx, vy, vz, vrx, vrz) = _rim(A, q, v, i, s)
+    return ((q[d + 1] + wy - rc * rx, q[d + 2] + wz - bc * rx, q[d + 3] + rx, q[d + 5] + rz),
+            (v[d] + vx + bc * vrz, v[d + 1] + vy - rc * vrx, v[d + 2] + vz - bc * vrx, v[d + 3] + vrx, v[d + 4],
+             v[d + 5] + vrz))
 
 
 @njit(cache=True, inline="always")
@@ -313,7 +423,10 @@ def apply_wheel_wrench(A, Q, i, s, px, py, pz, fx, fy, fz, mx, my, mz):
     """Add into Q (n_q,) the force (fx, fy, fz) [N] of the rail on wheel s of wheelset i with its
     resultant moment (mx, my, mz) [N m] about the wheelset centre (track axes); (px, py, pz) [m]
     is where the force acts, from the centre (a flexible wheel's modes take it there; a rigid
-    wheelset needs only the resultant). WHEELSET: the moment about y drives the spin χ."""
+    wheelset needs only the resultant). WHEELSET: the moment about y drives the spin χ. With a
+    MODAL body: its modes take the force at the coupling node c and the moment about c (roll and
+    yaw, the transpose of `wheel_frame`'s rim motion; the paper's "additional torques" of moving
+    the contact force to the node)."""
     d = A.dof[A.wr_ws[i]]
     Q[d] += fx
     Q[d + 1] += fy
@@ -321,6 +434,15 @@ def apply_wheel_wrench(A, Q, i, s, px, py, pz, fx, fy, fz, mx, my, mz):
     Q[d + 3] += mx
     Q[d + 4] += my
     Q[d + 5] += mz
+    m = A.ws_mdof[i]
+    if m >= 0:
+        rc = A.ew_node[0]
+        bc = (1.0 - 2.0 * s) * A.ew_node[1]
+        mcx = mx - (bc * fz + rc * fy)  # M − c × F, c = (0, σ b_c, −r_c)
+        mcz = mz + bc * fx
+        phi = A.ew_phi[s]
+        for j in range(A.ew_kj.shape[0]):
+            Q[m + j] += phi[0, j] * fx + phi[1, j] * fy + phi[2, j] * fz + phi[3, j] * mcx + phi[5, j] * mcz
 
 
 @njit(cache=True, inline="always")

@@ -220,9 +220,17 @@ class ElasticWheelset:
 
     @cached_property
     def _spin(self) -> dict:
+        """The spin matrices of the basis (`rail_env.fem.axisymmetric.spin_matrices`), cached on
+        disk: a FE assembly of about a second that every model build would otherwise repeat."""
+        from rail_env import _cache
         from rail_env.fem.axisymmetric import spin_matrices
 
-        return spin_matrices(self.basis)
+        b = self.basis
+        parts = {"nodes": np.asarray(b.nodes), "elements": np.asarray(b.elements), "shapes": np.asarray(b.shapes),
+                 "harmonics": np.asarray(b.harmonics), "family": np.asarray(b.family), "E": float(b.E),
+                 "nu": float(b.nu), "rho": float(b.rho), "axis_masses": np.asarray(b.axis_masses, float)}
+        return _cache.load_or_build("wheelset_spin", parts, lambda: dict(spin_matrices(b)),
+                                    sources=("fem", "mbs/elastic_wheelset.py"))
 
     @property
     def gyroscopic_matrix(self) -> np.ndarray:

@@ -22,7 +22,7 @@ from rail_env.constants import GRAVITY
 from rail_env.contact.fastsim import grid_constants
 from rail_env.contact.material import Material
 from rail_env.mbs import vehicle as _vehicle
-from rail_env.mbs.bodies import BOLSTER, DOF_NAMES, GROUND, RIGID6, TRACK3, WHEELSET
+from rail_env.mbs.bodies import BOLSTER, GROUND, MODAL, RIGID6, TRACK3, WHEELSET, Body
 from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, MU, Defaults
 from rail_env.mbs.forces import actuators, bump_stop, friction_yaw, spring_damper, yaw_damper
 from rail_env.mbs.forces.creep import CREEP_LAWS
@@ -89,6 +89,22 @@ class Arrays(NamedTuple):
     u_climb: float  #: lateral wheel offset u [m] beyond which the flange has climbed
     wr_merge: float  #: touching branches closer than this [m] are one patch (the deeper is kept)
     creep_rate: float  #: largest creep-damping rate × V (spin: 2 f11 r0²/I_yy) [m/s²·s = m/s · 1/s]
+    # elastic wheelsets (MODAL bodies; `bodies.elastic_forces`); empty for rigid ones
+    ws_mdof: np.ndarray  #: (n_ws,) first modal coordinate of each wheelset's MODAL body, −1 if rigid
+    ew_phi: np.ndarray  #: (2, 6, n_m) modes at the contact coupling nodes, left/right: x, y, z, roll, pitch, yaw
+    ew_node: np.ndarray  #: (2,) contact coupling node: radius r_c, distance b_c from the centre [m]
+    ew_omega: np.ndarray  #: (n_m,) [rad/s]
+    ew_zeta: float  #: modal damping ratio [-]
+    ew_k: np.ndarray  #: (n_m,) harmonic k (float)
+    ew_kj: np.ndarray  #: (n_m,) k s_j: (kJ q*)_j = ew_kj[j] q*_partner(j)
+    ew_partner: np.ndarray  #: (n_m,) int64
+    ew_fc: np.ndarray  #: (n_m,) centrifugal load per χ̇² [m sqrt(kg)]
+    ew_g_ptr: np.ndarray  #: CSR of the gyroscopic matrix G
+    ew_g_col: np.ndarray
+    ew_g_val: np.ndarray
+    ew_p_ptr: np.ndarray  #: CSR of the spin stiffness K_g − S
+    ew_p_col: np.ndarray
+    ew_p_val: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,6 +128,8 @@ class Model:
     #: contact="detailed": relative change that ends the normal and tangential iterations [-]
     detailed_tol: float = 1e-4
     config: Defaults = DEFAULTS  #: the resolved defaults the model was built with
+    #: wheelsets="elastic": the `ElasticWheelset` (cut off at the model's mode limit) of all four
+    elastic_wheelset: object = None
 
     @property
     def n_q(self) -> int:
@@ -146,7 +164,7 @@ class Model:
         """Index in q of ``coordinate`` (e.g. "y", "yaw") of the body named ``body``."""
         for b, d in zip(self.bodies, self.arrays.dof):
             if b.name == body:
-                return int(d) + DOF_NAMES[b.kind].index(coordinate)
+                return int(d) + b.dof_names.index(coordinate)
         raise ValueError(f"body: no body named {body!r}; bodies are {[b.name for b in self.bodies]}")
 
     def body_index(self, name: str) -> int:
@@ -201,7 +219,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 creep: str | None = None, action_mode: str = "none", geometry=None, dt: float | None = None,
                 axle_load: float | None = None, fastsim_grid: tuple | None = None, material: Material | None = None,
                 merge_distance: float | None = None, detailed_every: int | None = None,
-                detailed_grid: float | None = None, detailed_tol: float | None = None) -> Model:
+                detailed_grid: float | None = None, detailed_tol: float | None = None,
+                wheelsets: str = "rigid", elastic_wheelset=None,
+                wheelset_max_frequency: float | None = None) -> Model:
     """Build the model.
 
     config: the numerics' defaults (`rail_env.mbs.config.Defaults`, default `DEFAULTS`); the
@@ -229,6 +249,13 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     the env's 1 ms; 0 solves it at every RK stage, the reference); detailed_grid: its grid element [m] (paper §3: 0.75 mm); detailed_tol: its solvers'
     tolerance on the relative change (1e-4: forces within 5e-5 of a 1e-9 solution along the
     410 km/h limit cycle, far inside the multirate error, at three quarters of 1e-5's iterations).
+
+    wheelsets: "rigid" or "elastic" (issue #16, on the simple track): each wheelset gets a MODAL
+    body with the modes of ``elastic_wheelset`` (an `ElasticWheelset`, default
+    `ElasticWheelset.default()`) up to ``wheelset_max_frequency`` [Hz] (default: the highest
+    that explicit RK4 resolves at ``dt``, ω·dt ≤ 2, at most 500 Hz), coupled at the contacts and
+    the bearings (`bodies`); the rigid-body masses stay `VehicleParameters`' (the reference of
+    both models, `elastic_wheelset`).
     """
     cfg = DEFAULTS if config is None else config
     if not isinstance(cfg, Defaults):
@@ -262,6 +289,16 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
         load = 2 * p.static_wheel_load if axle_load is None else v.positive("axle_load", axle_load)
         topo = _vehicle.single_wheelset(p, t, load)
         wheel_load = load / 2
+    v.choice("wheelsets", wheelsets, ("rigid", "elastic"))
+    ews = None
+    if wheelsets == "elastic":
+        if contact == "detailed":
+            raise ValueError("wheelsets: 'elastic' runs with contact='fast' so far (the detailed element on "
+                             "elastic wheelsets is the next step of issue #16)")
+        ews = _elastic_wheelset(elastic_wheelset, wheelset_max_frequency, dt)
+        topo = _with_modes(topo, ews.n_modes)
+    elif elastic_wheelset is not None or wheelset_max_frequency is not None:
+        raise ValueError("elastic_wheelset, wheelset_max_frequency: only with wheelsets='elastic'")
     if action_mode == "semi_active" and not topo.yaw_dampers:
         raise ValueError("action_mode: 'semi_active' needs yaw dampers (parameters.yaw_dampers=True)")
 
@@ -284,7 +321,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
             par = topo.bodies[b.parent]
             pivot[i] = np.subtract(b.position, par.position)
         for name in b.held:
-            minv[dof[i] + DOF_NAMES[b.kind].index(name)] = 0.0
+            minv[dof[i] + b.dof_names.index(name)] = 0.0
         if b.kind in (RIGID6, WHEELSET):
             gforce[dof[i] + 2] = -b.mass * GRAVITY
             if "x" not in b.held:
@@ -295,7 +332,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     arrs = dict(kind=kind, dof=dof, parent_dof=parent_dof, pivot=pivot, minv=minv, gforce=gforce, xmass=xmass,
                 ws_dof=dof[ws], ws_Iyy=np.array([topo.bodies[i].inertia[1] for i in ws]))
     kin = (kind, dof, parent_dof, pivot, n_q)
-    arrs.update(spring_damper.build(topo.springs, topo.rot_springs, kin))
+    modal_dof = {b.parent: dof[i] for i, b in enumerate(topo.bodies) if b.kind == MODAL}
+    arrs.update(spring_damper.build(topo.springs, topo.rot_springs, kin,
+                                    _bearing_modes(ews, modal_dof, p) if ews is not None else None))
     arrs.update(bump_stop.build(topo.bump_stops, p.bump_stop_curve, kin))
     arrs.update(yaw_damper.build(topo.yaw_dampers, kin))
     arrs.update(friction_yaw.build(topo.frictions, kin))
@@ -309,6 +348,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     for d in dof[ws]:
         bound[d + 4] = np.inf  # spin angle grows
         bound[n_q + d + 4] = 1e4
+    for i, b in enumerate(topo.bodies):
+        if b.kind == MODAL:  # q* [m sqrt(kg)]: 1 is metres of deformation
+            bound[n_q + dof[i]:n_q + dof[i] + b.n_dof] = 1e5
     if fastsim_grid is None:
         fastsim_grid = (4, 4) if creep == "hybrid" else (10, 10)
     grid = v.sequence("fastsim_grid", fastsim_grid, 2, "integers (nx, ny) in [1, 100]")
@@ -320,7 +362,8 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 wr_r0=p.wheel_radius, wr_G=material.G, wr_creep=CREEP_LAWS[creep],
                 wr_fastsim=grid_constants(int(nx), int(ny), False), n_q=n_q, n_yd=n_yd, n_fr=n_fr, n_act=n_act, bound=bound,
                 nadal_tan=math.tan(amax), nadal_time=0.05, u_climb=u0 + (table.shape[0] - 1) * du - du,
-                wr_merge=merge_distance, creep_rate=_creep_rate(table, u0, du, wheel_load, material, p))
+                wr_merge=merge_distance, creep_rate=_creep_rate(table, u0, du, wheel_load, material, p, ews))
+    arrs.update(_elastic_arrays(ews, [modal_dof.get(int(i), -1) for i in ws]))
     arrays = Arrays(**arrs)
     # static Hertz approach on the branch that touches at u = 0
     i0 = int(round(-u0 / du))
@@ -330,20 +373,122 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     return Model(parameters=p, track=t, topology=topo, arrays=arrays, contact=contact, action_mode=action_mode,
                  dt=dt, material=material, contact_geometry=geo, static_wheel_load=wheel_load,
                  detailed_every=detailed_every, detailed_grid=detailed_grid, detailed_tol=detailed_tol,
-                 config=cfg,
+                 config=cfg, elastic_wheelset=ews,
                  static_penetration=pen)
 
 
-def _creep_rate(table, u0, du, wheel_load, material, p) -> float:
+def _creep_rate(table, u0, du, wheel_load, material, p, ews=None) -> float:
     """V × the fastest creep-damping rate: the spin mode, λ = 2 f11 r0² / (I_yy V) with
-    f11 = G a b C11 at the static load (the integrator sub-divides its step when λ dt > 1.5)."""
+    f11 = G a b C11 at the static load (the integrator sub-divides its step when λ dt > 1.5);
+    with elastic wheelsets also the creep damping on the modes' apparent mass at the contact,
+    λ = f11 Σ_j φ_j² / V along x and y, doubled for accuracy rather than stability (hunting at
+    410 km/h, 500 Hz modes: λ dt = 1.46 at dt = 0.5 ms puts the limit-cycle amplitude 2.3 % off
+    the dt-converged one, λ dt = 0.73 within 0.01 %)."""
     from rail_env.mbs.forces.wheel_rail_table import X_A1, X_B1, X_C11
 
     i0 = int(round(-u0 / du))
     k0 = int(np.argmin(np.where(table[i0, :, F_VALID] > 0.5, table[i0, :, F_GAP], np.inf)))
     n13 = wheel_load ** (1.0 / 3.0)
     f11 = material.G * table[i0, k0, X_A1] * table[i0, k0, X_B1] * n13 * n13 * table[i0, k0, X_C11]
-    return 2.0 * f11 * p.wheel_radius ** 2 / p.wheelset_inertia_y
+    rate = 2.0 * f11 * p.wheel_radius ** 2 / p.wheelset_inertia_y
+    if ews is not None:
+        phi = ews.coupling_matrix
+        rate = max(rate, 2.0 * f11 * float(np.max(np.sum(phi[:6] ** 2, axis=1))))
+    return rate
+
+
+#: explicit RK4 resolves a mode up to ω·dt = 2 (stability limit 2.83 on the imaginary axis)
+ELASTIC_OMEGA_DT = 2.0
+#: default mode limit of the elastic wheelsets [Hz]
+ELASTIC_MAX_FREQUENCY = 500.0
+
+
+def _elastic_wheelset(ews, fmax, dt):
+    """The elastic wheelset cut off at ``fmax`` [Hz] (default: ω·dt ≤ 2, at most 500 Hz), checked
+    against RK4 at ``dt``."""
+    from rail_env.mbs.elastic_wheelset import ElasticWheelset
+
+    if ews is None:
+        ews = ElasticWheelset.default()
+    if not isinstance(ews, ElasticWheelset):
+        raise ValueError(f"elastic_wheelset: expected an ElasticWheelset, got {type(ews).__name__}")
+    limit = ELASTIC_OMEGA_DT / (2 * np.pi * dt)
+    if fmax is None:
+        fmax = min(ELASTIC_MAX_FREQUENCY, limit, ews.basis.max_frequency)
+    fmax = v.in_range("wheelset_max_frequency", fmax, 1.0, ews.basis.max_frequency)
+    cut = ews.cut_off(fmax) if fmax < ews.basis.max_frequency else ews
+    if cut.n_modes == 0:
+        raise ValueError(f"wheelset_max_frequency: no elastic mode of the wheelset lies below {fmax} Hz "
+                         f"(the lowest is {ews.basis.frequencies[0]:.0f} Hz)")
+    top = float(cut.basis.frequencies[-1])
+    if top > limit * (1 + 1e-12):
+        raise ValueError(f"wheelset_max_frequency: the modes up to {fmax:.0f} Hz reach {top:.0f} Hz, which needs an "
+                         f"RK4 step dt ≤ {ELASTIC_OMEGA_DT / (2 * np.pi * top):.2e} s (ω·dt ≤ {ELASTIC_OMEGA_DT}); "
+                         f"at dt = {dt} s keep wheelset_max_frequency below {limit:.0f} Hz")
+    return cut
+
+
+def _with_modes(topo, n_modes: int):
+    """The topology with a MODAL body (``n_modes`` coordinates) for each wheelset, appended after
+    all other bodies so that the rigid coordinates keep their indices."""
+    extra = tuple(Body(f"{topo.bodies[w].name}_modes", MODAL, 0.0, (0.0, 0.0, 0.0), topo.bodies[w].position,
+                       parent=w, n_modes=n_modes) for w in topo.wheelsets)
+    return dataclasses.replace(topo, bodies=topo.bodies + extra)
+
+
+def _bearing_modes(ews, modal_dof: dict, p: VehicleParameters):
+    """point_modes(body, offset) for `spring_damper.build`: the modal columns of the displacement
+    of a point on an elastic wheelset — its journal centres (the bearings; the primary springs
+    attach there) — as [(coordinate, (3,) values)]; none for other bodies."""
+    names = ews.coupling_coordinates
+    rows = {+1: [names.index(f"bearing_left.{a}") for a in "xyz"],
+            -1: [names.index(f"bearing_right.{a}") for a in "xyz"]}
+    journal = float(abs(ews.coupling_points[2, 1]))
+    phi = ews.coupling_matrix
+
+    def point_modes(body, offset):
+        if body not in modal_dof:
+            return []
+        ax, ay, az = offset
+        if abs(abs(ay) - journal) > 0.01 or abs(ax) > 1e-9 or abs(az) > 1e-9:
+            raise ValueError(f"wheelsets: an element attaches to an elastic wheelset at {tuple(offset)} m; its "
+                             f"modes couple at the journal centres (0, ±{journal}, 0) m only")
+        r = rows[1 if ay > 0 else -1]
+        m0 = int(modal_dof[body])
+        return [(m0 + j, phi[r, j]) for j in range(phi.shape[1])]
+
+    return point_modes
+
+
+def _elastic_arrays(ews, mdof) -> dict:
+    """The MODAL arrays of `Arrays` (empty for rigid wheelsets)."""
+    import scipy.sparse as sp
+
+    out = {"ws_mdof": np.array(mdof, dtype=np.int64)}
+    if ews is None:
+        e_i, e_f = np.zeros(0, np.int64), np.zeros(0)
+        return {**out, "ew_phi": np.zeros((2, 6, 0)), "ew_node": np.zeros(2), "ew_omega": e_f, "ew_zeta": 0.0,
+                "ew_k": e_f, "ew_kj": e_f, "ew_partner": e_i, "ew_fc": e_f, "ew_g_ptr": np.zeros(1, np.int64),
+                "ew_g_col": e_i, "ew_g_val": e_f, "ew_p_ptr": np.zeros(1, np.int64), "ew_p_col": e_i,
+                "ew_p_val": e_f}
+    names = ews.coupling_coordinates
+    phi = ews.coupling_matrix
+    rows = [[names.index(f"wheel_rail_{side}.{c}") for c in ("x", "y", "z", "roll", "pitch", "yaw")]
+            for side in ("left", "right")]
+    n = ews.n_modes
+    G = ews.gyroscopic_matrix if ews.gyroscopic else np.zeros((n, n))
+    P = ews.spin_stiffness if ews.gyroscopic else np.zeros((n, n))
+    fc = ews.centrifugal_load if ews.gyroscopic else np.zeros(n)
+    Gs, Ps = sp.csr_matrix(G), sp.csr_matrix(P)
+    node = ews.coupling_positions[0]
+    return {**out, "ew_phi": np.ascontiguousarray(phi[rows]), "ew_node": np.array([-node[2], abs(node[1])]),
+            "ew_omega": np.ascontiguousarray(ews.omega), "ew_zeta": float(ews.damping_ratio),
+            "ew_k": np.ascontiguousarray(ews.k), "ew_kj": np.ascontiguousarray(ews.k * ews.j_sign),
+            "ew_partner": np.ascontiguousarray(ews.partner, dtype=np.int64),
+            "ew_fc": np.ascontiguousarray(fc, dtype=float),
+            "ew_g_ptr": Gs.indptr.astype(np.int64), "ew_g_col": Gs.indices.astype(np.int64),
+            "ew_g_val": Gs.data.astype(float), "ew_p_ptr": Ps.indptr.astype(np.int64),
+            "ew_p_col": Ps.indices.astype(np.int64), "ew_p_val": Ps.data.astype(float)}
 
 
 def _contact_table(geometry, p: VehicleParameters, material: Material):
@@ -400,9 +545,76 @@ def static_state(model: Model, n: int = 1, *, speed: float, lateral: float = 0.0
             y[m_, d + 3] = roll
             y[m_, d + 5] = yw[m_, j]
             y[m_, a.n_q + d + 4] = speed / model.rolling_radius
+    if model.elastic_wheelset is not None:  # the wheelsets' modes in their static deflection
+        eta = static_modes(model, speed / model.rolling_radius)
+        for m0 in a.ws_mdof:
+            y[:, m0:m0 + eta.size] = eta
+        settled = {}
+        for m_ in range(n):
+            key = y[m_].tobytes()
+            if key not in settled:
+                settled[key] = settle_wheelsets(model, y[m_], speed, float(mu[m_]))
+            y[m_] = settled[key]
     return State(y=y, t=np.zeros(n), speed=np.full(n, speed), speed_rate=np.full(n, float(speed_rate)),
                  nadal_timer=np.zeros((n, model.n_wheelsets, 2)), derailed=np.zeros(n, bool),
                  diverged=np.zeros(n, bool), reason=np.zeros(n, np.int64), mu=mu)
+
+
+def static_modes(model: Model, chi_dot: float) -> np.ndarray:
+    """(n_m,) static modal coordinates q* [m sqrt(kg)] of an elastic wheelset of ``model`` under
+    the static wheel loads at the contacts and the primary springs' preload at the bearings
+    (balanced with the wheelset's weight; inertia relief, so gravity on the free–free modes is
+    nil), spinning at ``chi_dot`` [rad/s]: K(χ̇) q* = f + χ̇² f_c."""
+    ews = model.elastic_wheelset
+    names = ews.coupling_coordinates
+    F = np.zeros(len(names))
+    q0 = model.static_wheel_load
+    fb = q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY
+    for side in ("left", "right"):
+        F[names.index(f"wheel_rail_{side}.z")] = q0
+        F[names.index(f"bearing_{side}.z")] = -fb
+    _, _, K = ews.system_matrices(chi_dot)
+    fc = ews.centrifugal_load if ews.gyroscopic else 0.0
+    return np.linalg.solve(K, ews.coupling_matrix.T @ F + chi_dot ** 2 * fc)
+
+
+def settle_wheelsets(model: Model, y, speed: float, mu: float, tol: float = 1e-10, max_iter: int = 8):
+    """The state ``y`` (n_y,) with each elastic wheelset's height, roll and modes in equilibrium
+    at ``speed`` [m/s], all else held: Newton on those coordinates' generalised forces (the
+    model's own right-hand side, so the contact moments about the coupling node, the bearings'
+    preload and the spin terms all enter; `static_modes` is the first guess). Stops when the
+    step is below ``tol`` [m, rad, m sqrt(kg)]; raises if it does not converge in ``max_iter``."""
+    from rail_env.mbs.rhs import _work, rhs
+
+    a = model.arrays
+    n = a.n_q
+    idx = [i for d, m0 in zip(a.ws_dof, a.ws_mdof) if m0 >= 0
+           for i in (d + 2, d + 3, *range(m0, m0 + model.elastic_wheelset.n_modes))]
+    idx = np.array(idx, dtype=np.int64)
+    y = np.array(y, dtype=float)
+    w = _work(a)
+    ydot = np.zeros_like(y)
+    u = np.zeros(a.n_act)
+    hq, hw = np.zeros(n), np.zeros(w[1].shape)
+
+    def forces(yy):
+        rhs(a, yy, speed, 0.0, u, mu, hq, hw, ydot, w)
+        return w[0][idx].copy()
+
+    h = 1e-8
+    for _ in range(max_iter):
+        f0 = forces(y)
+        J = np.empty((idx.size, idx.size))
+        for c, i in enumerate(idx):
+            yp = y.copy()
+            yp[i] += h
+            J[:, c] = (forces(yp) - f0) / h
+        dx = np.linalg.solve(J, -f0)
+        y[idx] += dx
+        if np.max(np.abs(dx)) < tol:
+            return y
+    raise RuntimeError(f"settle_wheelsets: the elastic wheelsets' static equilibrium did not converge in "
+                       f"{max_iter} Newton steps (last step {np.max(np.abs(dx)):.2e})")
 
 
 def rigid_pose(model: Model, lateral: float, yaw: float = 0.0, load: float = 0.0) -> tuple[float, float]:
@@ -461,4 +673,4 @@ def with_options(model: Model, **changes) -> Model:
     return dataclasses.replace(model, **changes)
 
 
-__all__ = ["Model", "State", "Arrays", "build_model", "static_state", "reset_members", "N_OUT"]
+__all__ = ["Model", "State", "Arrays", "build_model", "static_state", "static_modes", "reset_members", "N_OUT"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from rail_env.mbs.bodies import gyroscopic
+from rail_env.mbs.bodies import elastic_energy, elastic_forces, gyroscopic
 from rail_env.mbs.forces.actuators import SEMI_ACTIVE, actuator_forces
 from rail_env.mbs.forces.bump_stop import bump_stop_energy, bump_stop_forces
 from rail_env.mbs.forces.friction_yaw import friction_yaw_forces
@@ -77,6 +77,7 @@ def rhs_inline(A, y, V, Vdot, u, mu, hq, hw, ydot, w):
     wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr)  # wheel–rail contact
     held_corrections(hq, hw, Q, wheel)                    # detailed contact, multirate
     gyroscopic(A, v, Q)                                   # spinning wheelsets
+    elastic_forces(A, q, v, Q)                            # elastic wheelsets' modes
     for i in range(n):                                    # M q̈ = Q, M diagonal
         ydot[i] = v[i]
         ydot[n + i] = A.minv[i] * Q[i]
@@ -96,7 +97,7 @@ def energy(A, y):
             e += 0.5 * v[i] * v[i] / A.minv[i]
         e -= A.gforce[i] * q[i]
     e += spring_damper_energy(A, q) + bump_stop_energy(A, q) + wheel_rail_energy(A, q)
-    e += yaw_damper_energy(A, q, y[2 * n:2 * n + A.n_yd])
+    e += yaw_damper_energy(A, q, y[2 * n:2 * n + A.n_yd]) + elastic_energy(A, q, v)
     z = y[2 * n + A.n_yd:]
     for i in range(z.shape[0]):
         e += 0.5 * A.fr_par[i, 1] * z[i] * z[i]

@@ -53,6 +53,13 @@ class SimulationResult:
     info: dict = field(default_factory=dict)
     #: (n_t,) bool: every contact solve up to the sample converged (always True for "fast")
     converged: np.ndarray = None
+    #: elastic wheelsets: (n_t, 4, 2, 3) deformation of each wheel at its contact coupling node
+    #: (tape circle, bottom of the wheel) [m], x/y/z in the axle frame (the track frame to first
+    #: order); None for rigid wheelsets
+    wheel_deformation: np.ndarray = None
+    #: elastic wheelsets: (n_t, 4) energy of each wheelset's modes, strain plus kinetic of the
+    #: material velocities [J]; None for rigid wheelsets
+    modal_energy: np.ndarray = None
 
     @property
     def speed_kmh(self) -> np.ndarray:
@@ -98,7 +105,10 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     then the speed falls at ``rate_kmh_s`` [km/h per s], default −5). Unless ``parameters`` are
     given, "hunting" and "run_down" use `passive_hunting_parameters()` (the reference coach
     without yaw dampers, which hunts at 410 km/h) and "centred" the reference coach.
-    model: "rigid" (rigid wheelsets on the simple track, paper "rigid"); "elastic" is a later issue.
+    model: "rigid" (the simple track of paper Fig. 6, rigid wheelsets: the paper's "rigid" model;
+    with the option ``wheelsets="elastic"`` the wheelsets are elastic on the same track, and the
+    result adds ``wheel_deformation`` and ``modal_energy``); "elastic" (elastic wheelsets on the
+    elastic ring track) waits for the track's coupling (issue #16).
     contact: "fast" or "detailed" (default: the config's, "fast"; "detailed" is integrated, a
     detailed solve every ``detailed_every`` steps, default every 2 ms: `rail_env.mbs.multirate`);
     mu: wheel–rail friction coefficient [-] (default: the parameters' friction_coefficient, 0.3),
@@ -107,7 +117,8 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     (`rail_env.mbs.config.Defaults`: the numerics' defaults), ``output_interval`` [s] (default the
     config's, 1 ms), ``kick`` [m], ``rate_kmh_s``, ``geometry`` (as `build_model`: a BranchTable,
     "synthetic", or the synthetic table's keywords such as ``{"conicity": 0.2}``), ``model_obj`` (a
-    prebuilt Model, overrides the others).
+    prebuilt Model, overrides the others), and `build_model`'s ``wheelsets``,
+    ``wheelset_max_frequency`` [Hz] and ``elastic_wheelset``.
     """
     from rail_env.mbs.dynamics import StepOutput, step
     from rail_env.mbs.model import build_model, static_state
@@ -115,19 +126,20 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     v.choice("scenario", scenario, SCENARIOS)
     v.choice("model", model, MODELS)
     if model == "elastic":
-        raise NotImplementedError("model='elastic' (elastic wheelsets and elastic track) is the subject of a "
-                                  "later issue; use model='rigid' (rigid wheelsets on the simple track)")
+        raise NotImplementedError("model='elastic' (elastic wheelsets on the elastic ring track) waits for the "
+                                  "track's coupling (issue #16); model='rigid' with wheelsets='elastic' runs elastic "
+                                  "wheelsets on the simple track")
     speed = to_si(v.positive("speed_kmh", speed_kmh), "km/h")
     duration = v.in_range("duration", duration, 0.0, 1e5, low_open=True)
-    known = {"parameters", "track", "dt", "creep", "output_interval", "kick", "rate_kmh_s", "geometry", "model_obj",
-             "fastsim_grid", "detailed_every", "detailed_grid", "config"}
+    build = ("parameters", "track", "dt", "creep", "geometry", "fastsim_grid", "detailed_every", "detailed_grid",
+             "config", "wheelsets", "wheelset_max_frequency", "elastic_wheelset")
+    known = {*build, "output_interval", "kick", "rate_kmh_s", "model_obj"}
     unknown = set(options) - known
     if unknown:
         raise ValueError(f"options: unknown {sorted(unknown)}; allowed are {sorted(known)}")
     m = options.get("model_obj")
     if m is None:
-        kw = {k: options[k] for k in ("parameters", "track", "dt", "creep", "geometry", "fastsim_grid",
-                                      "detailed_every", "detailed_grid", "config") if k in options}
+        kw = {k: options[k] for k in build if k in options}
         if scenario != "centred" and "parameters" not in kw:
             kw["parameters"] = passive_hunting_parameters()
         m = build_model(contact=contact, **kw)
@@ -165,8 +177,26 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
         derailed=bool(state.derailed[0]), diverged=bool(state.diverged[0]), reason=state.reasons()[0],
         scenario=scenario, contact=m.contact, dt=m.dt, wall_time=wall,
         info={"model": m, "kick": kick, "seed": seed, "n_sub": n_sub, "mu": float(state.mu[0])},
-        converged=rec["ok"],
+        converged=rec["ok"], **_wheelset_deformation(m, Y),
     )
+
+
+def _wheelset_deformation(m, Y) -> dict:
+    """wheel_deformation (n_t, n_ws, 2, 3) [m] and modal_energy (n_t, n_ws) [J] of the elastic
+    wheelsets from the recorded states Y (n_t, n_y); empty for rigid wheelsets."""
+    ews = m.elastic_wheelset
+    if ews is None:
+        return {}
+    a, n = m.arrays, m.n_q
+    nm = ews.n_modes
+    w = np.zeros((Y.shape[0], m.n_wheelsets, 2, 3))
+    e = np.zeros((Y.shape[0], m.n_wheelsets))
+    for i, (d, m0) in enumerate(zip(a.ws_dof, a.ws_mdof)):
+        q, qd = Y[:, m0:m0 + nm], Y[:, n + m0:n + m0 + nm]
+        w[:, i] = np.einsum("sxn,tn->tsx", a.ew_phi[:, :3], q)
+        rate = qd - Y[:, n + d + 4, None] * a.ew_kj * q[:, a.ew_partner]  # material modal velocity
+        e[:, i] = 0.5 * np.sum(rate ** 2 + (a.ew_omega * q) ** 2, axis=1)
+    return {"wheel_deformation": w, "modal_energy": e}
 
 
 def _record_compiled(m, state, n_t: int, n_sub: int) -> dict:

@@ -32,15 +32,24 @@ def translational_rows(elements, kin):
     return pack_rows(rows)
 
 
-def build(elements, rot_elements, kin):
+def build(elements, rot_elements, kin, point_modes=None):
     """Arrays for the kernel. elements: dicts with bodies (b0, b1), offsets (a0, a1) (3,) [m],
     k (3,) [N/m], c (3,) [N s/m], f0 (3,) [N]; rot_elements: dicts with bodies, axis
-    (0 roll, 1 pitch, 2 yaw), k [N m/rad], c [N m s/rad]."""
+    (0 roll, 1 pitch, 2 yaw), k [N m/rad], c [N m s/rad]. point_modes(body, offset): the modal
+    columns of a point's displacement on a flexible body, [(coordinate, (3,) values)] (an
+    elastic wheelset's bearings; `model`), or None."""
     kind, dof, parent_dof, pivot, n_q = kin
     rows, k, c, f0 = [], [], [], []
     for e in elements:
         (b0, b1), (a0, a1) = e["bodies"], e["offsets"]
-        rows += jacobian_rows(kind, dof, parent_dof, pivot, n_q, b0, tuple(a0), b1, tuple(a1))
+        r3 = jacobian_rows(kind, dof, parent_dof, pivot, n_q, b0, tuple(a0), b1, tuple(a1))
+        if point_modes is not None:
+            for body, offset, sign in ((b0, a0, 1.0), (b1, a1, -1.0)):
+                for j, col in point_modes(body, offset):
+                    for r in range(3):
+                        if col[r] != 0.0:
+                            r3[r].append((int(j), sign * float(col[r])))
+        rows += r3
         k += list(e["k"])
         c += list(e["c"])
         f0 += list(e.get("f0", (0.0, 0.0, 0.0)))

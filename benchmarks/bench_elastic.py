@@ -1,0 +1,51 @@
+"""The coach with elastic wheelsets (issue #16, on the simple track): `simulate` end to end
+against the rigid coach's in the same rounds, and the cost of each right-hand side.
+
+Case: the passive coach hunting at 410 km/h for 6 s (flange contact), fast contact, dt = 0.5 ms;
+elastic wheelsets with the default 15 modes to 500 Hz (the integrator sub-divides the step in
+two at this speed for the creep damping on the modes, `model._creep_rate`). The budget of the
+full elastic model (elastic track included, docs/architecture.md §4) is ≥ 1× real time.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+from harness import Row
+
+from rail_env.mbs.simulation import simulate
+
+
+def _load() -> str:
+    return f"load avg {os.getloadavg()[0]:.1f}"
+
+
+def run() -> list[Row]:
+    simulate("hunting", duration=0.5, wheelsets="elastic")  # compile, build the basis
+    simulate("hunting", duration=0.5)
+    el, rg = [], []
+    for _ in range(5):  # interleaved: the machine's speed drifts between rounds
+        t0 = time.perf_counter()
+        res = simulate("hunting", duration=6.0, wheelsets="elastic")
+        el.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        simulate("hunting", duration=6.0)
+        rg.append(time.perf_counter() - t0)
+    el, rg = np.array(el), np.array(rg)
+    m = res.info["model"]
+    n_rhs = 6.0 / m.dt * 4 * 2  # RK4 stages, the step halved at 410 km/h
+    return [Row(f"simulate('hunting', duration=6, wheelsets='elastic'), {m.elastic_wheelset.n_modes} modes per "
+                f"wheelset, n_q = {m.n_q}, end to end", float(np.median(el)), float(el.min()), float(el.max()),
+                budget="full elastic model ≥ 1× real time", ratio=6.0 / float(np.median(el)),
+                note=f"ratio = simulated / wall time; the rigid coach's simulate in the same rounds "
+                     f"{6.0 / float(np.median(rg)):.1f}× (elastic / rigid wall time "
+                     f"{float(np.median(el)) / float(np.median(rg)):.2f}); ≈ {float(np.median(el)) / n_rhs * 1e6:.2f} µs "
+                     f"per RHS; {_load()}")]
+
+
+if __name__ == "__main__":
+    for r in run():
+        print(r)
