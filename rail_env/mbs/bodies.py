@@ -446,6 +446,28 @@ def apply_wheel_wrench(A, Q, i, s, px, py, pz, fx, fy, fz, mx, my, mz):
 
 
 @njit(cache=True, inline="always")
+def contact_compliance(A, i, s, py, pz, ny, nz):
+    """What the modes of wheel s of wheelset i do not carry at its contact (the static correction):
+    (c_n [m/N], d_n [m]) — the compliance along the unit normal (ny, nz) at the contact point
+    (py, pz) from the centre [m] (track axes), and the displacement along it that the other
+    coupling loads at their static values put there (the other wheel's load and the bearings'
+    preload, which bend the axle). From the residual flexibility of an elastic wheelset at the
+    contact coupling node in (y, z, roll), the force moved to the node with its moment (the rim a
+    rigid section there, as in `wheel_frame`). (0, 0) for a rigid wheelset, whose contact is rigid."""
+    if A.ws_mdof[i] < 0:
+        return 0.0, 0.0
+    R = A.ew_res[s]
+    d = A.ew_res_static[s]
+    # generalised load at the node per unit normal force: (F_y, F_z, M_x about the node)
+    g0 = ny
+    g1 = nz
+    g2 = (py - (1.0 - 2.0 * s) * A.ew_node[1]) * nz - (pz + A.ew_node[0]) * ny
+    cn = (g0 * (R[0, 0] * g0 + R[0, 1] * g1 + R[0, 2] * g2) + g1 * (R[1, 0] * g0 + R[1, 1] * g1 + R[1, 2] * g2)
+          + g2 * (R[2, 0] * g0 + R[2, 1] * g1 + R[2, 2] * g2))
+    return cn, g0 * d[0] + g1 * d[1] + g2 * d[2]
+
+
+@njit(cache=True, inline="always")
 def apply_rail_reaction(A, Q, i, s, ly, lz, fy, fz):
     """Subtract from Q (n_q,) the lateral and vertical force (fy, fz) [N] of the rail on wheel s
     of wheelset i — its reaction on the rail — acting at (ly, lz) [m] from the track body's

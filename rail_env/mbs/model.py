@@ -105,6 +105,12 @@ class Arrays(NamedTuple):
     ew_p_ptr: np.ndarray  #: CSR of the spin stiffness K_g − S
     ew_p_col: np.ndarray
     ew_p_val: np.ndarray
+    #: (2, 3, 3) residual flexibility of the truncated modes at the contact coupling nodes, left/right,
+    #: over (y, z, roll) [m/N, m/(N m), rad/(N m)] (`bodies.contact_compliance`); zeros without correction
+    ew_res: np.ndarray
+    #: (2, 3) residual displacement (y, z, roll) [m, m, rad] at each contact node from the other
+    #: coupling loads at their static values (the other wheel's load, the bearings' preload)
+    ew_res_static: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,7 +227,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 merge_distance: float | None = None, detailed_every: int | None = None,
                 detailed_grid: float | None = None, detailed_tol: float | None = None,
                 wheelsets: str = "rigid", elastic_wheelset=None,
-                wheelset_max_frequency: float | None = None) -> Model:
+                wheelset_max_frequency: float | None = None, static_correction: bool = True) -> Model:
     """Build the model.
 
     config: the numerics' defaults (`rail_env.mbs.config.Defaults`, default `DEFAULTS`); the
@@ -255,7 +261,11 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     `ElasticWheelset.default()`) up to ``wheelset_max_frequency`` [Hz] (default: the highest
     that explicit RK4 resolves at ``dt``, ω·dt ≤ 2, at most 500 Hz), coupled at the contacts and
     the bearings (`bodies`); the rigid-body masses stay `VehicleParameters`' (the reference of
-    both models, `elastic_wheelset`).
+    both models, `elastic_wheelset`). static_correction: keep the truncated modes' residual static
+    flexibility at the contact nodes as a compliance in series with the normal contact (along the
+    contact normal, from the (y, z, roll) block; `bodies.contact_compliance`), so that the static
+    normal deflection at the contact is exact for any cut-off; quasi-static, so it adds no state
+    and no creepage.
     """
     cfg = DEFAULTS if config is None else config
     if not isinstance(cfg, Defaults):
@@ -299,6 +309,8 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
         topo = _with_modes(topo, ews.n_modes)
     elif elastic_wheelset is not None or wheelset_max_frequency is not None:
         raise ValueError("elastic_wheelset, wheelset_max_frequency: only with wheelsets='elastic'")
+    if not isinstance(static_correction, bool):
+        raise ValueError(f"static_correction: expected True or False, got {static_correction!r}")
     if action_mode == "semi_active" and not topo.yaw_dampers:
         raise ValueError("action_mode: 'semi_active' needs yaw dampers (parameters.yaw_dampers=True)")
 
@@ -363,7 +375,8 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 wr_fastsim=grid_constants(int(nx), int(ny), False), n_q=n_q, n_yd=n_yd, n_fr=n_fr, n_act=n_act, bound=bound,
                 nadal_tan=math.tan(amax), nadal_time=0.05, u_climb=u0 + (table.shape[0] - 1) * du - du,
                 wr_merge=merge_distance, creep_rate=_creep_rate(table, u0, du, wheel_load, material, p, ews))
-    arrs.update(_elastic_arrays(ews, [modal_dof.get(int(i), -1) for i in ws]))
+    arrs.update(_elastic_arrays(ews, [modal_dof.get(int(i), -1) for i in ws], static_correction, wheel_load,
+                                wheel_load - 0.5 * p.wheelset_mass * GRAVITY))
     arrays = Arrays(**arrs)
     # static Hertz approach on the branch that touches at u = 0
     i0 = int(round(-u0 / du))
@@ -460,7 +473,8 @@ def _bearing_modes(ews, modal_dof: dict, p: VehicleParameters):
     return point_modes
 
 
-def _elastic_arrays(ews, mdof) -> dict:
+def _elastic_arrays(ews, mdof, static_correction: bool = True, wheel_load: float = 0.0,
+                    bearing_load: float = 0.0) -> dict:
     """The MODAL arrays of `Arrays` (empty for rigid wheelsets)."""
     import scipy.sparse as sp
 
@@ -470,7 +484,8 @@ def _elastic_arrays(ews, mdof) -> dict:
         return {**out, "ew_phi": np.zeros((2, 6, 0)), "ew_node": np.zeros(2), "ew_omega": e_f, "ew_zeta": 0.0,
                 "ew_k": e_f, "ew_kj": e_f, "ew_partner": e_i, "ew_fc": e_f, "ew_g_ptr": np.zeros(1, np.int64),
                 "ew_g_col": e_i, "ew_g_val": e_f, "ew_p_ptr": np.zeros(1, np.int64), "ew_p_col": e_i,
-                "ew_p_val": e_f}
+                "ew_p_val": e_f, "ew_res": np.zeros((2, 3, 3)),
+                "ew_res_static": np.zeros((2, 3))}
     names = ews.coupling_coordinates
     phi = ews.coupling_matrix
     rows = [[names.index(f"wheel_rail_{side}.{c}") for c in ("x", "y", "z", "roll", "pitch", "yaw")]
@@ -481,6 +496,15 @@ def _elastic_arrays(ews, mdof) -> dict:
     fc = ews.centrifugal_load if ews.gyroscopic else np.zeros(n)
     Gs, Ps = sp.csr_matrix(G), sp.csr_matrix(P)
     node = ews.coupling_positions[0]
+    res, res_static = np.zeros((2, 3, 3)), np.zeros((2, 3))
+    if static_correction:
+        R = ews.residual_flexibility
+        for s, side in enumerate(("left", "right")):
+            sel = [names.index(f"wheel_rail_{side}.{c}") for c in ("y", "z", "roll")]
+            res[s] = R[np.ix_(sel, sel)]
+            F = static_loads(ews, wheel_load, bearing_load)
+            F[names.index(f"wheel_rail_{side}.z")] = 0.0  # its own load is the series compliance's
+            res_static[s] = R[sel] @ F
     return {**out, "ew_phi": np.ascontiguousarray(phi[rows]), "ew_node": np.array([-node[2], abs(node[1])]),
             "ew_omega": np.ascontiguousarray(ews.omega), "ew_zeta": float(ews.damping_ratio),
             "ew_k": np.ascontiguousarray(ews.k), "ew_kj": np.ascontiguousarray(ews.k * ews.j_sign),
@@ -488,7 +512,8 @@ def _elastic_arrays(ews, mdof) -> dict:
             "ew_fc": np.ascontiguousarray(fc, dtype=float),
             "ew_g_ptr": Gs.indptr.astype(np.int64), "ew_g_col": Gs.indices.astype(np.int64),
             "ew_g_val": Gs.data.astype(float), "ew_p_ptr": Ps.indptr.astype(np.int64),
-            "ew_p_col": Ps.indices.astype(np.int64), "ew_p_val": Ps.data.astype(float)}
+            "ew_p_col": Ps.indices.astype(np.int64), "ew_p_val": Ps.data.astype(float), "ew_res": res,
+            "ew_res_static": res_static}
 
 
 def _contact_table(geometry, p: VehicleParameters, material: Material):
@@ -560,19 +585,25 @@ def static_state(model: Model, n: int = 1, *, speed: float, lateral: float = 0.0
                  diverged=np.zeros(n, bool), reason=np.zeros(n, np.int64), mu=mu)
 
 
+def static_loads(ews, wheel_load: float, bearing_load: float) -> np.ndarray:
+    """(n_cc,) the static coupling loads of a wheelset (`ElasticWheelset.coupling_coordinates`):
+    ``wheel_load`` [N] up at each contact, ``bearing_load`` [N] down at each journal."""
+    names = ews.coupling_coordinates
+    F = np.zeros(len(names))
+    for side in ("left", "right"):
+        F[names.index(f"wheel_rail_{side}.z")] = wheel_load
+        F[names.index(f"bearing_{side}.z")] = -bearing_load
+    return F
+
+
 def static_modes(model: Model, chi_dot: float) -> np.ndarray:
     """(n_m,) static modal coordinates q* [m sqrt(kg)] of an elastic wheelset of ``model`` under
     the static wheel loads at the contacts and the primary springs' preload at the bearings
     (balanced with the wheelset's weight; inertia relief, so gravity on the free–free modes is
     nil), spinning at ``chi_dot`` [rad/s]: K(χ̇) q* = f + χ̇² f_c."""
     ews = model.elastic_wheelset
-    names = ews.coupling_coordinates
-    F = np.zeros(len(names))
     q0 = model.static_wheel_load
-    fb = q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY
-    for side in ("left", "right"):
-        F[names.index(f"wheel_rail_{side}.z")] = q0
-        F[names.index(f"bearing_{side}.z")] = -fb
+    F = static_loads(ews, q0, q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY)
     _, _, K = ews.system_matrices(chi_dot)
     fc = ews.centrifugal_load if ews.gyroscopic else 0.0
     return np.linalg.solve(K, ews.coupling_matrix.T @ F + chi_dot ** 2 * fc)

@@ -95,9 +95,9 @@ def test_wheel_wrench_is_the_transpose_of_the_wheel_frame_motion(elastic):
 def test_energy_is_conserved_without_damping_and_friction(wheelset):
     """Undamped, frictionless coach with undamped elastic wheelsets, spin inertia terms off
     (gyroscopic=False), analytic coned-tread contact (an exact potential): the energy of the
-    rigid bodies plus the modes' Jacobi integral stays within 1e-3 of the kick's over 1 s
-    (measured: 5.5e-4, the same at dt/2 — the contact's moment about the coupling node is not
-    exactly the gradient of the tabulated potential in roll; not integration error)."""
+    rigid bodies plus the modes' Jacobi integral (and the static correction's ½ c N²) stays
+    within 1e-3 of the kick's over 1 s (measured 5.4e-5; 5.5e-4 without the static correction,
+    the same at dt/2, so not integration error)."""
     ews = dataclasses.replace(wheelset, gyroscopic=False, damping_ratio=0.0)
     p = VehicleParameters()
     zero = {f.name: 0.0 for f in dataclasses.fields(p) if f.name.startswith("c_")}
@@ -141,6 +141,23 @@ def test_static_state_is_in_equilibrium_with_the_rims_inclined_outwards(elastic)
     np.testing.assert_allclose(incl, slope, rtol=0.1)
 
 
+def test_static_correction_makes_the_static_deflection_independent_of_the_cut_off(wheelset):
+    """Issue #16: the residual flexibility of the truncated modes (series compliance at the
+    contact plus the other loads' static share) makes the quasi-static deflection exact for any
+    cut-off. The static height of the wheelset's mean axis over 250 / 500 / 1000 Hz bases: without
+    the correction it moves by 7.5 µm, with it by 0.8 µm, and by < 0.1 µm from 500 to 1000 Hz
+    (measured 0.02 µm; what remains at 250 Hz is the bearings' and the lateral loads' share)."""
+    heights = {}
+    for corrected in (False, True):
+        for f, dt in ((250.0, 5e-4), (500.0, 5e-4), (1000.0, 2.5e-4)):
+            m = build_model(dt=dt, wheelsets="elastic", elastic_wheelset=wheelset, wheelset_max_frequency=f,
+                            static_correction=corrected)
+            heights[corrected, f] = static_state(m, 1, speed=200 / 3.6).y[0, m.dof_index("wheelset0", "z")]
+    spread = {c: np.ptp([heights[c, f] for f in (250.0, 500.0, 1000.0)]) for c in (False, True)}
+    assert spread[False] > 3e-6 and spread[True] < 0.15 * spread[False], spread
+    assert abs(heights[True, 500.0] - heights[True, 1000.0]) < 1e-7
+
+
 def _hunting(model, T=4.0):
     s = static_state(model, 1, speed=410 / 3.6, lateral=5e-3)
     iy = model.dof_index("wheelset0", "y")
@@ -173,7 +190,7 @@ def test_stiffened_elastic_wheelsets_reproduce_the_rigid_limit_cycle(wheelset):
 
 def test_elastic_wheelsets_widen_the_limit_cycle_at_410(wheelset):
     """Paper Fig. 15: with elastic wheelsets the limit cycle is wider than the rigid one (measured
-    9.7 mm against 7.4 mm, 5.73 against 5.90 Hz). The elastic result is converged in dt: 0.5 ms
+    9.8 mm against 7.4 mm, 5.68 against 5.90 Hz). The elastic result is converged in dt: 0.5 ms
     and 0.25 ms agree within 0.5 % in amplitude and frequency."""
     p = passive_hunting_parameters()
     a_r, f_r = _hunting(build_model(p, dt=5e-4))
@@ -185,6 +202,7 @@ def test_elastic_wheelsets_widen_the_limit_cycle_at_410(wheelset):
 
 
 @pytest.mark.parametrize("kwargs, match", [
+    (dict(dt=5e-4, static_correction="yes"), "static_correction"),
     (dict(dt=1e-3, wheelset_max_frequency=1000.0), "wheelset_max_frequency"),
     (dict(dt=5e-4, wheelset_max_frequency=20.0), "wheelset_max_frequency"),
     (dict(dt=5e-4, wheelset_max_frequency=9000.0), "wheelset_max_frequency"),
@@ -218,3 +236,26 @@ def test_simulate_runs_elastic_wheelsets_and_reports_their_deformation(wheelset)
     assert np.all(res.modal_energy > 0)
     rigid = rail_env.simulate("centred", speed_kmh=200.0, duration=0.1)
     assert rigid.wheel_deformation is None and rigid.modal_energy is None
+
+
+def test_rim_section_motion_is_the_modes_at_the_actual_contact_position(wheelset):
+    """`wheel_frame` moves the profile as the rim section at the tape-circle node moves: u_c plus
+    the rim roll and yaw about the node. Against the modes evaluated at the contact's actual
+    position on the running surface (`ElasticWheelset.tread_coupling`, 0.71–0.78 m from the
+    centre: flange root to field side), the lateral and vertical shapes of the 500 Hz basis agree
+    within 0.5 % (measured 0.1 % / 0.3 %), and the static deflection within 0.05 µm."""
+    ews = wheelset.cut_off(500.0)
+    names = ews.coupling_coordinates
+    node = ews.coupling_matrix[[names.index(f"wheel_rail_left.{c}") for c in ("y", "z", "roll")]]
+    rc, bc = -ews.coupling_positions[0][2], abs(ews.coupling_positions[0][1])
+    _, dist, rad = ews.running_surfaces[0]
+    m = build_model(dt=5e-4, wheelsets="elastic", elastic_wheelset=ews)
+    s = static_state(m, 1, speed=200 / 3.6)
+    q = s.y[0, m.arrays.ws_mdof[0]:m.arrays.ws_mdof[0] + ews.n_modes]
+    for d in np.linspace(0.71, 0.78, 8):
+        true = ews.tread_coupling(0, d)[1:3]
+        dy, dz = d - bc, -(np.interp(d, dist, rad) - rc)
+        rim = np.array([node[0] - node[2] * dz, node[1] + node[2] * dy])
+        err = np.abs(true - rim).max(axis=1) / np.abs(true).max(axis=1)
+        assert np.all(err < 5e-3), (d, err)
+        assert np.all(np.abs((true - rim) @ q) < 5e-8)

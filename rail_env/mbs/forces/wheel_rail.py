@@ -47,7 +47,7 @@ from numba import njit
 
 from rail_env.contact.table import (F_ANGLE, F_GAP, F_ID, F_LEVER, F_RADIUS, F_ROLL, F_VALID, F_YAW2,
                                     INVALID_GAP, N_FIELDS)
-from rail_env.mbs.bodies import apply_rail_reaction, apply_wheel_wrench, rail_frame, wheel_frame
+from rail_env.mbs.bodies import apply_rail_reaction, apply_wheel_wrench, contact_compliance, rail_frame, wheel_frame
 from rail_env.mbs.forces.creep import creep_forces
 from rail_env.mbs.forces.wheel_rail_table import (N_FAST_FIELDS, X_A1, X_B1, X_C11, X_C22, X_C23, X_C33, X_COS,
                                                   X_COS_C, X_D1, X_DR, X_EXP, X_KSPIN, X_KV, X_N13, X_P1, X_SIN,
@@ -189,6 +189,39 @@ def side_pose(sig, r0, ws, tr):
 
 
 @njit(cache=True, inline="always")
+def series_overlap(tab, i1, w1, k, dv0, cv):
+    """The Hertz overlap δ_v of branch k when a compliance cv [m/N] (per unit vertical force N_v)
+    lies in series with it (a flexible body's static correction): δ_v + cv N_v(δ_v) = δ_v0 by
+    Newton from δ_v0 — g(δ) = δ + cv N_v(δ) − δ_v0 is increasing and convex, so the iterates
+    fall monotonically onto the root (to 1e-13 δ_v0, a handful of steps)."""
+    kv = _f(tab, i1, w1, k, X_KV)
+    dv = dv0
+    for _ in range(30):
+        tl, _, el = _law(tab, i1, w1, k, dv)
+        nv = kv * dv * math.sqrt(dv) * tl
+        step = (dv + cv * nv - dv0) / (1.0 + cv * (1.5 + el) * nv / dv)
+        dv -= step
+        if step < 1e-13 * dv0:
+            break
+    return dv
+
+
+@njit(cache=True, inline="always")
+def _flexible_overlap(A, tab, i1, w1, k, i, s, sig, L, r, ca, sa, dv):
+    """The Hertz overlap of a patch at (σL, −r) with normal (−σ sin γ, cos γ) on a flexible wheel:
+    the static correction's displacement d_n along the normal lowers the vertical overlap by
+    d_n/cos γ, and its compliance c_n per unit N = N_v/cos γ lies in series as c_n/cos²γ per
+    unit N_v (`bodies.contact_compliance`). dv itself for a rigid wheel; ≤ 0: no contact."""
+    cn, dn = contact_compliance(A, i, s, sig * L, -r, -sig * sa, ca)
+    if cn <= 0.0:
+        return dv
+    dv0 = dv - dn / ca
+    if dv0 <= 0.0:
+        return 0.0
+    return series_overlap(tab, i1, w1, k, dv0, cn / (ca * ca))
+
+
+@njit(cache=True, inline="always")
 def normal_contact(tab, i1, w1, k, dv):
     """Stage "normal": (N_v, N, a, b, p0) of branch k at the vertical overlap dv [m] (module
     docstring: the calibrated Hertz law on the table's constants)."""
@@ -292,6 +325,10 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
                 ca = _f(tab, i1, w1, k, X_COS)
                 sa = _f(tab, i1, w1, k, X_SIN)
                 ell = L + u
+                if A.ws_mdof[i] >= 0:  # a flexible wheel's static correction
+                    dv = _flexible_overlap(A, tab, i1, w1, k, i, s, sig, L, r, ca, sa, dv)
+                    if dv <= 0.0:
+                        continue
                 Nv, N, a, b, p0 = normal_contact(tab, i1, w1, k, dv)
                 xi, eta, phi = creepages(tab, i1, w1, k, sig, V, wv, L, ell, r, ca, sa, psiw, tv)
                 Fx, Fy, Mz, P = creep_law(A, tab, i1, w1, k, a, b, xi, eta, phi, N, mu, V, sa)
@@ -352,7 +389,7 @@ def generalised_forces(A, Y, speed, mu, Q, W):
 @njit(cache=True)
 def wheel_rail_energy(A, q):
     """Normal-contact potential K_v δ_v^(5/2) (δ_v/δ₁)^e / (5/2 + e) (Hertz: e = 0) summed over
-    the touching patches [J]."""
+    the touching patches [J], plus ½ c_v N_v² of a compliance in series (`series_overlap`)."""
     tab = A.wr_table
     n_u = tab.shape[0]
     nb = tab.shape[1]
@@ -367,8 +404,23 @@ def wheel_rail_energy(A, q):
             for k in range(nb):
                 if b[k, 0] < 0.0 and not _merged(b, k, A.wr_merge):
                     ok, i1, w1, gap = _branch_gap(tab, n_u, A.wr_u0, A.wr_du, u, phl, psl, zrel, k)
-                    tl, _, el = _law(tab, i1, w1, k, -gap)
-                    e += _f(tab, i1, w1, k, X_KV) * (-gap) ** 2.5 * tl / (2.5 + el)
+                    dv = -gap
+                    cv = 0.0
+                    if A.ws_mdof[i] >= 0:  # the static correction's series compliance stores ½ c_v N_v²
+                        ca = _f(tab, i1, w1, k, X_COS)
+                        cv = contact_compliance(A, i, s, (1.0 - 2.0 * s) * _f(tab, i1, w1, k, F_LEVER),
+                                                -_f(tab, i1, w1, k, F_RADIUS), -(1.0 - 2.0 * s) * _f(tab, i1, w1, k, X_SIN),
+                                                ca)[0] / (ca * ca)
+                        dv = _flexible_overlap(A, tab, i1, w1, k, i, s, 1.0 - 2.0 * s, _f(tab, i1, w1, k, F_LEVER),
+                                               _f(tab, i1, w1, k, F_RADIUS), ca, _f(tab, i1, w1, k, X_SIN), dv)
+                        if dv <= 0.0:
+                            continue
+                    tl, _, el = _law(tab, i1, w1, k, dv)
+                    kv = _f(tab, i1, w1, k, X_KV)
+                    e += kv * dv ** 2.5 * tl / (2.5 + el)
+                    if cv > 0.0:
+                        nv = kv * dv ** 1.5 * tl
+                        e += 0.5 * cv * nv * nv
     return e
 
 
