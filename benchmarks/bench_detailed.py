@@ -74,9 +74,9 @@ def _public_api_coach(track, pose, vel):
     from rail_env.contact.geometry import WheelsetPose
 
     for i in range(pose.shape[1]):
-        p = WheelsetPose(*pose[0, i])
-        v = WheelsetVelocity(V=vel[0, i, 0], y_dot=vel[0, i, 1], z_dot=vel[0, i, 2], roll_rate=vel[0, i, 3],
-                             yaw_rate=vel[0, i, 4], chi_dot=vel[0, i, 5])
+        p = WheelsetPose(*pose[0, i, 0])  # a rigid wheelset: both wheels' frames are the axle's
+        w = vel[0, i, 0]
+        v = WheelsetVelocity(V=w[0], y_dot=w[1], z_dot=w[2], roll_rate=w[3], yaw_rate=w[4], chi_dot=w[5])
         for side in (0, 1):
             for g in contact_patches(track, p, side, velocity=v):
                 if g.approach > 0:

@@ -316,6 +316,15 @@ def element_kernel(Wt, Rt, Ct, pose, vel, mu, off, side, dx, margin, tol_n, tol_
                 prev_slip, warm_on, res, out)
 
 
+def _per_wheel(a, name, n, nw, width):
+    """(n, nw, 2, width): ``a`` given per wheelset (n, nw, width), both wheels alike, or per wheel."""
+    if a.shape == (n, nw, width):
+        return np.repeat(a[:, :, None, :], 2, axis=2)
+    if a.shape != (n, nw, 2, width):
+        raise ValueError(f"{name}: expected shape {(n, nw, width)} or {(n, nw, 2, width)}, got {a.shape}")
+    return a
+
+
 @dataclass(frozen=True)
 class ElementOutput:
     """Results of one `DetailedElement.evaluate`, shape (n, n_ws, 2, …): member, wheelset, side."""
@@ -383,14 +392,16 @@ class DetailedElement:
 
         pose: (n, n_ws, 4) wheelset y, z, roll, yaw relative to its track [m, rad];
         velocity: (n, n_ws, 6) forward speed (V + ẋ) [m/s], ẏ, ż [m/s], roll and yaw rates,
-        axle rotation rate χ̇ [rad/s]; mu: scalar or (n,) friction coefficient; offsets:
+        axle rotation rate χ̇ [rad/s]; either may be given per wheel, (n, n_ws, 2, 4) and
+        (n, n_ws, 2, 6) (side 0 left): the frame each wheel's profile is fixed in, which differs
+        between the wheels of a flexible wheelset; mu: scalar or (n,) friction coefficient; offsets:
         (n, n_ws, 2, 6) wheel and rail profile offsets (ℓ, z, roll) per side, side-local
         (`rail_env.contact._geometry_kernels`), None for the rigid pose.
         Returns an `ElementOutput` (arrays owned by the caller; the fields stay in the element).
         """
         n, nw = self.n, self.n_wheelsets
-        pose = v.finite_array("pose", pose, shape=(n, nw, 4))
-        vel = v.finite_array("velocity", velocity, shape=(n, nw, 6))
+        pose = _per_wheel(v.finite_array("pose", pose), "pose", n, nw, 4)
+        vel = _per_wheel(v.finite_array("velocity", velocity), "velocity", n, nw, 6)
         if np.any(vel[..., 0] <= 0.0):
             raise ValueError("velocity: the forward speed (column 0) must be > 0")
         mu = np.broadcast_to(v.finite_array("mu", mu), (n,))
@@ -399,8 +410,8 @@ class DetailedElement:
         off = np.zeros((n, nw, 2, 6)) if offsets is None else v.finite_array("offsets", offsets,
                                                                                shape=(n, nw, 2, 6))
         n_w = n * nw * 2
-        pose_w = np.ascontiguousarray(np.repeat(pose.reshape(n * nw, 4), 2, axis=0))
-        vel_w = np.ascontiguousarray(np.repeat(vel.reshape(n * nw, 6), 2, axis=0))
+        pose_w = np.ascontiguousarray(pose.reshape(n_w, 4))
+        vel_w = np.ascontiguousarray(vel.reshape(n_w, 6))
         mu_w = np.ascontiguousarray(np.repeat(mu, nw * 2), dtype=float)
         off_w = np.ascontiguousarray(off.reshape(n_w, 6))
         c, p = self._cur, 1 - self._cur

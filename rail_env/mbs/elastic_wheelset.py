@@ -421,6 +421,15 @@ class ElasticWheelset:
 
         return residual_flexibility(self.static_flexibility, self.coupling_matrix, self.omega)
 
+    def static_loads(self, wheel_load: float, bearing_load: float) -> np.ndarray:
+        """(n_cc,) the coupling loads (`coupling_coordinates`) of the wheelset in static running:
+        ``wheel_load`` [N] up at each contact, ``bearing_load`` [N] down at each journal."""
+        F = np.zeros(len(self.coupling_coordinates))
+        for side in ("left", "right"):
+            F[self.coupling_coordinates.index(f"wheel_rail_{side}.z")] = wheel_load
+            F[self.coupling_coordinates.index(f"bearing_{side}.z")] = -bearing_load
+        return F
+
     def cut_off(self, max_frequency: float) -> "ElasticWheelset":
         """This wheelset with the modes up to ``max_frequency`` [Hz] only; its
         `residual_flexibility` then carries the rest, against the static flexibility of the

@@ -23,7 +23,7 @@ from rail_env.contact.fastsim import grid_constants
 from rail_env.contact.material import Material
 from rail_env.mbs import vehicle as _vehicle
 from rail_env.mbs.bodies import BOLSTER, GROUND, MODAL, RIGID6, TRACK3, WHEELSET, Body
-from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, MU, Defaults
+from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, ELASTIC_HOLD, MU, Defaults
 from rail_env.mbs.forces import actuators, bump_stop, friction_yaw, spring_damper, yaw_damper
 from rail_env.mbs.forces.creep import CREEP_LAWS
 from rail_env.contact.table import F_ANGLE, F_GAP, F_RADIUS, F_VALID
@@ -285,9 +285,11 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     v.choice("contact", contact, CONTACT_MODELS)
     v.choice("creep", creep, tuple(CREEP_LAWS))
     v.choice("action_mode", action_mode, tuple(actuators.MODES))
-    if detailed_every is None:
-        detailed_every = max(1, round(cfg.detailed_interval / dt))
+    if detailed_every is None:  # elastic wheelsets: every stage (`multirate.ELASTIC_HOLD`)
+        detailed_every = 0 if wheelsets == "elastic" else max(1, round(cfg.detailed_interval / dt))
     detailed_every = v.integer("detailed_every", detailed_every, 0, 10**6)
+    if wheelsets == "elastic" and contact == "detailed" and detailed_every != 0:
+        raise ValueError(ELASTIC_HOLD)
     if contact == "detailed" and (isinstance(geometry, dict) or (isinstance(geometry, str) and geometry == "synthetic")):
         raise ValueError("geometry: the synthetic coned-tread table has no profiles, which the detailed contact "
                          "solves on; use it with contact='fast', or give a BranchTable of real profiles")
@@ -302,9 +304,6 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     v.choice("wheelsets", wheelsets, ("rigid", "elastic"))
     ews = None
     if wheelsets == "elastic":
-        if contact == "detailed":
-            raise ValueError("wheelsets: 'elastic' runs with contact='fast' so far (the detailed element on "
-                             "elastic wheelsets is the next step of issue #16)")
         ews = _elastic_wheelset(elastic_wheelset, wheelset_max_frequency, dt)
         topo = _with_modes(topo, ews.n_modes)
     elif elastic_wheelset is not None or wheelset_max_frequency is not None:
@@ -502,7 +501,7 @@ def _elastic_arrays(ews, mdof, static_correction: bool = True, wheel_load: float
         for s, side in enumerate(("left", "right")):
             sel = [names.index(f"wheel_rail_{side}.{c}") for c in ("y", "z", "roll")]
             res[s] = R[np.ix_(sel, sel)]
-            F = static_loads(ews, wheel_load, bearing_load)
+            F = ews.static_loads(wheel_load, bearing_load)
             F[names.index(f"wheel_rail_{side}.z")] = 0.0  # its own load is the series compliance's
             res_static[s] = R[sel] @ F
     return {**out, "ew_phi": np.ascontiguousarray(phi[rows]), "ew_node": np.array([-node[2], abs(node[1])]),
@@ -585,17 +584,6 @@ def static_state(model: Model, n: int = 1, *, speed: float, lateral: float = 0.0
                  diverged=np.zeros(n, bool), reason=np.zeros(n, np.int64), mu=mu)
 
 
-def static_loads(ews, wheel_load: float, bearing_load: float) -> np.ndarray:
-    """(n_cc,) the static coupling loads of a wheelset (`ElasticWheelset.coupling_coordinates`):
-    ``wheel_load`` [N] up at each contact, ``bearing_load`` [N] down at each journal."""
-    names = ews.coupling_coordinates
-    F = np.zeros(len(names))
-    for side in ("left", "right"):
-        F[names.index(f"wheel_rail_{side}.z")] = wheel_load
-        F[names.index(f"bearing_{side}.z")] = -bearing_load
-    return F
-
-
 def static_modes(model: Model, chi_dot: float) -> np.ndarray:
     """(n_m,) static modal coordinates q* [m sqrt(kg)] of an elastic wheelset of ``model`` under
     the static wheel loads at the contacts and the primary springs' preload at the bearings
@@ -603,7 +591,7 @@ def static_modes(model: Model, chi_dot: float) -> np.ndarray:
     nil), spinning at ``chi_dot`` [rad/s]: K(χ̇) q* = f + χ̇² f_c."""
     ews = model.elastic_wheelset
     q0 = model.static_wheel_load
-    F = static_loads(ews, q0, q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY)
+    F = ews.static_loads(q0, q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY)
     _, _, K = ews.system_matrices(chi_dot)
     fc = ews.centrifugal_load if ews.gyroscopic else 0.0
     return np.linalg.solve(K, ews.coupling_matrix.T @ F + chi_dot ** 2 * fc)
@@ -704,4 +692,4 @@ def with_options(model: Model, **changes) -> Model:
     return dataclasses.replace(model, **changes)
 
 
-__all__ = ["Model", "State", "Arrays", "build_model", "static_state", "static_modes", "reset_members", "N_OUT"]
+__all__ = ["Model", "State", "Arrays", "build_model", "static_state", "static_modes", "settle_wheelsets", "reset_members", "N_OUT"]

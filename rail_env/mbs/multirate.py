@@ -33,6 +33,7 @@ from rail_env.mbs.forces.wheel_rail import generalised_forces as fast_forces
 from rail_env.mbs.forces.wheel_rail_detailed import (DETAILED_OUTPUTS, element, generalised_forces,
                                                      pose_velocity)
 from rail_env.mbs.integrators import V_MIN, integrate, project_batch, rhs_batch
+from rail_env.mbs.config import ELASTIC_HOLD
 from rail_env.mbs.monitors import NON_FINITE
 
 #: key of the held correction in State.extra
@@ -89,6 +90,8 @@ def advance(model, state, control, n_sub: int, out) -> None:
     ``out.info``: "detailed" True, "converged" (N,) every solve of the call converged, "solves"
     the number of solves, "iterations" (N, 2) their CG iterations and Gauss–Seidel sweeps, and
     "element" the element (its ``fields`` are those of the last solve)."""
+    if model.elastic_wheelset is not None and model.detailed_every != 0:
+        raise ValueError(ELASTIC_HOLD)
     el = element(model, state.n, cache=state.extra)
     if model.detailed_every == 0:
         return stagewise(model, state, control, n_sub, out, el)

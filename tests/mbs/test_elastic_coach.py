@@ -259,3 +259,42 @@ def test_rim_section_motion_is_the_modes_at_the_actual_contact_position(wheelset
         err = np.abs(true - rim).max(axis=1) / np.abs(true).max(axis=1)
         assert np.all(err < 5e-3), (d, err)
         assert np.all(np.abs((true - rim) @ q) < 5e-8)
+
+
+def _centroid(patch) -> float:
+    p = patch["pressure"] if isinstance(patch, dict) else patch.pressure
+    y = patch["lateral"] if isinstance(patch, dict) else patch.lateral
+    return float((p.sum(axis=0) * y).sum() / p.sum())
+
+
+def test_detailed_contact_sees_the_rims_roll_and_moves_the_pressure_to_the_field_side(elastic, coach):
+    """Paper Fig. 10: in centred running the rims' outward roll under load moves the pressure of
+    the detailed contact towards the field side (measured: centroid 750.2 → 752.7 mm from the
+    centre, peak pressure 777 → 663 MPa). The detailed element gets each wheel's own profile
+    frame (`wheel_rail_detailed.pose_velocity`, per wheel)."""
+    from rail_env.mbs.forces.wheel_rail_detailed import evaluate_detailed
+
+    out = {}
+    for name, m in (("rigid", coach), ("elastic", elastic)):
+        s = static_state(m, 1, speed=200 / 3.6)
+        _, _, _, pmax, fields = evaluate_detailed(m, s.y[0], 200 / 3.6)
+        out[name] = ([_centroid(max(fields[(0, k)], key=lambda p: (p["pressure"] if isinstance(p, dict)
+                                                                   else p.pressure).sum()))
+                      for k in (0, 1)], pmax[0])
+    (cr, pr), (ce, pe) = out["rigid"], out["elastic"]
+    assert ce[0] - cr[0] > 1e-3 and cr[1] - ce[1] > 1e-3  # left: +y is the field side; right: −y
+    assert np.all(pe < 0.95 * pr)
+
+
+def test_detailed_contact_on_elastic_wheelsets_is_solved_at_every_stage(wheelset):
+    """The multirate hold is unstable on elastic wheelsets (`config.ELASTIC_HOLD`), so the detailed
+    contact is solved at every RK stage by default, and a hold is refused naming the parameter;
+    centred at 200 km/h the coupled run stays at the static wheel load."""
+    import rail_env
+
+    res = rail_env.simulate("centred", speed_kmh=200.0, duration=0.02, wheelsets="elastic", contact="detailed",
+                            elastic_wheelset=wheelset)
+    assert res.info["model"].detailed_every == 0 and res.converged.all() and not res.diverged
+    np.testing.assert_allclose(res.normal_force[-1], res.info["model"].static_wheel_load, rtol=0.08)
+    with pytest.raises(ValueError, match="detailed_every"):
+        build_model(dt=5e-4, wheelsets="elastic", elastic_wheelset=wheelset, contact="detailed", detailed_every=4)

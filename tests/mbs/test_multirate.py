@@ -46,7 +46,7 @@ def test_the_detailed_element_carries_the_coach(coach):
 
     m = dataclasses.replace(coach, contact="detailed")
     s = static_state(m, 1, speed=200 / 3.6)
-    z0 = pose_velocity(m, s.y, s.speed)[0][0, :, 1]
+    z0 = pose_velocity(m, s.y, s.speed)[0][0, :, 0, 1]
     load = m.static_wheel_load
     out = dynamics.step(m, s, None, 0)
     assert out.contact_force[0, :, :, 2].mean() < (1 - 2e-3) * load
@@ -55,7 +55,7 @@ def test_the_detailed_element_carries_the_coach(coach):
         dynamics.step(m, s, None, 20, out)
         fz.append(out.contact_force[0, :, :, 2].mean())
     assert np.mean(fz[15:]) == pytest.approx(load, rel=1e-4)
-    assert np.all(pose_velocity(m, s.y, s.speed)[0][0, :, 1] < z0 - 0.05e-6)  # sunk into the rail
+    assert np.all(pose_velocity(m, s.y, s.speed)[0][0, :, 0, 1] < z0 - 0.05e-6)  # sunk into the rail
     fast = dynamics.step(dataclasses.replace(m, contact="fast"), s.copy(), None, 0)
     assert fast.contact_force[0, :, :, 2].mean() > (1 + 2e-3) * load
     assert out.info["detailed"] and out.info["converged"].all()

@@ -47,17 +47,46 @@ def element(model, n: int, grid: float | None = None, cache: dict | None = None)
 
 
 def pose_velocity(model, Y, speed):
-    """(pose (n, n_ws, 4), velocity (n, n_ws, 6)) of every wheelset relative to its track body
+    """(pose (n, n_ws, 2, 4), velocity (n, n_ws, 2, 6)) of every wheel relative to its track body
     for state vectors Y (n, n_y) at running speeds (n,) [m/s]: y, z, roll, yaw [m, rad] and the
     forward speed V + ẋ (so that ξ matches the fast element's), ẏ, ż, roll rate, yaw rate, χ̇ —
-    from the wheel and rail frames of `bodies` (`wheel_frame`, `rail_frame`)."""
+    from the wheel and rail frames of `bodies` (`wheel_frame`, `rail_frame`): the frame the
+    wheel's profile is fixed in, the axle's for a rigid wheelset. An elastic wheelset's frames
+    also carry the static correction at the static loads (`static_correction_pose`): the
+    detailed contact gets the truncated modes' quasi-static share at the loads of the static
+    equilibrium, in lateral, vertical and roll (the fast element's series compliance follows the
+    load; the difference is the residual's change with the dynamic load)."""
     a = model.arrays
     Y = np.ascontiguousarray(np.atleast_2d(Y), dtype=float)
     n = Y.shape[0]
-    pose = np.zeros((n, len(a.ws_dof), 4))
-    vel = np.zeros((n, len(a.ws_dof), 6))
+    pose = np.zeros((n, len(a.ws_dof), 2, 4))
+    vel = np.zeros((n, len(a.ws_dof), 2, 6))
     _pose_velocity(a, Y, np.broadcast_to(np.asarray(speed, dtype=float), (n,)).copy(), pose, vel)
+    if model.elastic_wheelset is not None:
+        pose[..., :3] += static_correction_pose(model)
     return pose, vel
+
+
+def static_correction_pose(model) -> np.ndarray:
+    """(2, 3) change (y, z, roll) [m, m, rad] of the left and right wheels' profile frames by the
+    residual flexibility of an elastic wheelset's truncated modes under the static coupling loads
+    (`ElasticWheelset.static_loads`), the roll about the contact coupling node as in `bodies.wheel_frame`;
+    zeros without the static correction."""
+    from rail_env.constants import GRAVITY
+
+    a, ews = model.arrays, model.elastic_wheelset
+    out = np.zeros((2, 3))
+    if not np.any(a.ew_res):
+        return out
+    q0 = model.static_wheel_load
+    F = ews.static_loads(q0, q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY)
+    names = ews.coupling_coordinates
+    R = ews.residual_flexibility
+    rc, bc = a.ew_node
+    for s, side in enumerate(("left", "right")):
+        uy, uz, rx = R[[names.index(f"wheel_rail_{side}.{c}") for c in ("y", "z", "roll")]] @ F
+        out[s] = (uy - rc * rx, uz - (1.0 - 2.0 * s) * bc * rx, rx)
+    return out
 
 
 @njit(cache=True)
@@ -67,21 +96,21 @@ def _pose_velocity(A, Y, speed, pose, vel):
         q = Y[m, :n_q]
         v = Y[m, n_q:2 * n_q]
         for i in range(A.ws_dof.shape[0]):
-            # one pose per wheelset: a rigid wheelset's two wheels share the axle frame
-            ws, wv = wheel_frame(A, q, v, i, 0)
-            tr, tv = rail_frame(A, q, v, i, 0)
-            p = pose[m, i]
-            p[0] = ws[0] - tr[0] + A.wr_r0 * tr[2]
-            p[1] = ws[1] - tr[1]
-            p[2] = ws[2] - tr[2]
-            p[3] = ws[3]
-            w = vel[m, i]
-            w[0] = speed[m] + wv[0]
-            w[1] = wv[1] - tv[0]
-            w[2] = wv[2] - tv[1]
-            w[3] = wv[3] - tv[2]
-            w[4] = wv[5]
-            w[5] = wv[4]
+            for s in range(2):  # a rigid wheelset's two wheels share the axle frame
+                ws, wv = wheel_frame(A, q, v, i, s)
+                tr, tv = rail_frame(A, q, v, i, s)
+                p = pose[m, i, s]
+                p[0] = ws[0] - tr[0] + A.wr_r0 * tr[2]
+                p[1] = ws[1] - tr[1]
+                p[2] = ws[2] - tr[2]
+                p[3] = ws[3]
+                w = vel[m, i, s]
+                w[0] = speed[m] + wv[0]
+                w[1] = wv[1] - tv[0]
+                w[2] = wv[2] - tv[1]
+                w[3] = wv[3] - tv[2]
+                w[4] = wv[5]
+                w[5] = wv[4]
 
 
 def evaluate_detailed(model, y, speed, grid=None, mu=None):
@@ -105,14 +134,17 @@ def _assemble(A, Y, r0, pose, force, moment, ref, creep, power, pmax, normal, pa
         for i in range(A.ws_dof.shape[0]):
             for s in range(2):
                 sig = 1.0 if s == 0 else -1.0
-                yt = rail_frame(A, q, q, i, s)[0][0]
+                tr = rail_frame(A, q, q, i, s)[0]
+                yt = tr[0]
                 F = force[m, i, s]
                 R = ref[m, i, s]  # relative to the track body's reference
                 M = moment[m, i, s]  # about R
-                # R from the wheelset centre (0, y, r0 + z) relative to the track body
+                # R from the wheelset centre (0, y, r0 + z) relative to the track body: the
+                # WHEELSET body's (an elastic wheel's profile frame is moved by its modes)
+                d = A.dof[A.wr_ws[i]]
                 lx = R[0]
-                ly = R[1] - pose[m, i, 0]
-                lz = R[2] - (r0 + pose[m, i, 1])
+                ly = R[1] - (q[d + 1] - tr[0] + A.wr_r0 * tr[2])
+                lz = R[2] - (r0 + (q[d + 2] - tr[1]))
                 apply_wheel_wrench(A, Q[m], i, s, lx, ly, lz, F[0], F[1], F[2], M[0] + ly * F[2] - lz * F[1],
                                    M[1] + lz * F[0] - lx * F[2], M[2] + lx * F[1] - ly * F[0])
                 apply_rail_reaction(A, Q[m], i, s, R[1], R[2], F[1], F[2])
@@ -132,7 +164,7 @@ def _assemble(A, Y, r0, pose, force, moment, ref, creep, power, pmax, normal, pa
 
 
 def generalised_forces(model, Y, pose, o):
-    """The detailed element's result ``o`` (`ElementOutput`, solved at ``pose`` (N, n_ws, 4) of
+    """The detailed element's result ``o`` (`ElementOutput`, solved at ``pose`` (N, n_ws, 2, 4) of
     the states Y (N, n_y)) as generalised forces Q (N, n_q) — the force of the rail on each wheel
     at its contact reference point plus the moment about it, moved to the wheelset's centre, and
     their reaction on the track body — and per-wheel outputs W (N, n_ws, 2, N_OUT) in the fast
