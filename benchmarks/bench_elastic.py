@@ -23,6 +23,23 @@ def _load() -> str:
     return f"load avg {os.getloadavg()[0]:.1f}"
 
 
+def _stage_rows(m) -> list[Row]:
+    """Time per stage of the elastic coach's right-hand side (`stage_timing`), on its limit cycle."""
+    import stage_timing
+
+    from rail_env.mbs.dynamics import step
+    from rail_env.mbs.model import static_state
+
+    s = static_state(m, 1, speed=410 / 3.6, lateral=5e-3)
+    step(m, s, n_sub=2000)
+    t = stage_timing.measure(m, s)
+    total = t["right-hand side (all of them)"]
+    load = _load()
+    return [Row(f"elastic wheelsets, stage: {name}" + (" (one evaluation)" if name != "RK4 step with monitors" else ""),
+                sec, sec, sec, ratio=sec / total, note=f"ratio = share of one right-hand side; {load}")
+            for name, sec in t.items()]
+
+
 def run() -> list[Row]:
     simulate("hunting", duration=0.5, wheelsets="elastic")  # compile, build the basis
     simulate("hunting", duration=0.5)
@@ -37,7 +54,7 @@ def run() -> list[Row]:
     el, rg = np.array(el), np.array(rg)
     m = res.info["model"]
     n_rhs = 6.0 / m.dt * 4 * 2  # RK4 stages, the step halved at 410 km/h
-    return [Row(f"simulate('hunting', duration=6, wheelsets='elastic'), {m.elastic_wheelset.n_modes} modes per "
+    return [*_stage_rows(m), Row(f"simulate('hunting', duration=6, wheelsets='elastic'), {m.elastic_wheelset.n_modes} modes per "
                 f"wheelset, n_q = {m.n_q}, end to end", float(np.median(el)), float(el.min()), float(el.max()),
                 budget="full elastic model ≥ 1× real time", ratio=6.0 / float(np.median(el)),
                 note=f"ratio = simulated / wall time; the rigid coach's simulate in the same rounds "

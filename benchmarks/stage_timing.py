@@ -1,4 +1,6 @@
-"""Time per stage of the fast coach's step (issue #15): each force element of `rhs.rhs_inline`,
+"""Time per stage of the fast coach's step (issue #15): each force element of `rhs.rhs_inline`
+(with elastic wheelsets, issue #16, their own forces; their kinematics are in the wheel–rail
+element's frames and their bearing columns in the springs' rows),
 the kinematics the wheel–rail element reads (`bodies.wheel_frame`, `rail_frame`), the monitors,
 the whole right-hand side, an RK4 step with the monitors, each in its own compiled loop of
 ``reps`` evaluations at one state of the 410 km/h limit cycle (the loops write into Q, so the
@@ -20,11 +22,11 @@ from rail_env.mbs.forces.wheel_rail import side_pose, wheel_rail_forces
 from rail_env.mbs.forces.yaw_damper import yaw_damper_forces
 from rail_env.mbs.integrators import Members, Outputs, _advance_one, _scratch
 from rail_env.mbs.monitors import derailment, divergence, nadal_limit
-from rail_env.mbs.bodies import gyroscopic, rail_frame, wheel_frame
+from rail_env.mbs.bodies import elastic_forces, gyroscopic, rail_frame, wheel_frame
 from rail_env.mbs.rhs import _work, held_corrections, rhs_inline
 
 STAGES = ("springs and dampers", "bump stops", "dry-friction yaw joint", "yaw dampers", "actuators",
-          "wheel–rail fast", "held corrections", "gyroscopic",
+          "wheel–rail fast", "held corrections", "gyroscopic", "elastic wheelsets' own forces (elastic_forces)",
           "kinematics: wheel and rail frames of the 8 wheels (inside wheel–rail fast)",
           "monitors: divergence and derailment (once per step)", "right-hand side (all of them)",
           "RK4 step with monitors")
@@ -67,13 +69,15 @@ def _loop(which, reps, A, y, V, u, mu, hq, hw, ydot, w, timer, flags):
         elif which == 7:
             gyroscopic(A, v, Q)
         elif which == 8:
+            elastic_forces(A, q, v, Q)
+        elif which == 9:
             for i in range(A.wr_ws.shape[0]):
                 for s in range(2):
                     ws, wv = wheel_frame(A, q, v, i, s)
                     tr, tv = rail_frame(A, q, v, i, s)
                     ul, phl, psl, zrel = side_pose(1.0 - 2.0 * s, A.wr_r0, ws, tr)
                     Q[0] += ul + phl + psl + zrel + wv[0] + wv[4] + wv[5] + tv[0]
-        elif which == 9:
+        elif which == 10:
             Q[0] += divergence(A, y)
             derailment(A, wheel, nadal_limit(A, mu), 5e-4, timer, flags)
         else:
