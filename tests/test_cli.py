@@ -70,6 +70,13 @@ def test_quantities_take_units_and_one_default_unit_per_kind(capsys):
     assert "quantity in km/h" in capsys.readouterr().err
 
 
+def test_simulate_runs_elastic_wheelsets(capsys):
+    assert main(["simulate", "--scenario", "centred", "--speed", "200", "--duration", "0.05",
+                 "--wheelsets", "elastic"]) == 0
+    out = capsys.readouterr().out
+    assert "elastic wheelsets: largest wheel deformation" in out
+
+
 def test_warmup_runs_the_first_run_work(capsys):
     """`rail-env warmup` (make install runs it) goes through each stage and says so."""
     assert main(["warmup"]) == 0

@@ -70,12 +70,4 @@ class Defaults:
 
 DEFAULTS = Defaults()
 
-#: why elastic wheelsets take the detailed contact at every stage (detailed_every = 0)
-ELASTIC_HOLD = ("detailed_every: elastic wheelsets need the detailed contact at every RK stage (detailed_every=0). "
-                "Held between solves, the correction (detailed − fast) turns unstable: the detailed patch "
-                "answers the rim's roll (its two lobes shift; 5 % of the vertical force at the static 0.6 mrad) "
-                "while the fast law hardly does, and the held difference feeds the roll modes back late — "
-                "centred at 200 km/h the wheel loads swing to 0 and 150 kN within 30 ms with a solve every "
-                "0.5 ms or 2 ms, and settle at the static load with every stage")
-
-__all__ = ["Defaults", "DEFAULTS", "CONTACT_MODELS", "MIN_DT", "MAX_DT", "MU", "ELASTIC_HOLD"]
+__all__ = ["Defaults", "DEFAULTS", "CONTACT_MODELS", "MIN_DT", "MAX_DT", "MU"]

@@ -23,7 +23,7 @@ from rail_env.contact.fastsim import grid_constants
 from rail_env.contact.material import Material
 from rail_env.mbs import vehicle as _vehicle
 from rail_env.mbs.bodies import BOLSTER, GROUND, MODAL, RIGID6, TRACK3, WHEELSET, Body
-from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, ELASTIC_HOLD, MU, Defaults
+from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, MU, Defaults
 from rail_env.mbs.forces import actuators, bump_stop, friction_yaw, spring_damper, yaw_damper
 from rail_env.mbs.forces.creep import CREEP_LAWS
 from rail_env.contact.table import F_ANGLE, F_GAP, F_RADIUS, F_VALID
@@ -285,11 +285,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     v.choice("contact", contact, CONTACT_MODELS)
     v.choice("creep", creep, tuple(CREEP_LAWS))
     v.choice("action_mode", action_mode, tuple(actuators.MODES))
-    if detailed_every is None:  # elastic wheelsets: every stage (`multirate.ELASTIC_HOLD`)
-        detailed_every = 0 if wheelsets == "elastic" else max(1, round(cfg.detailed_interval / dt))
+    if detailed_every is None:
+        detailed_every = max(1, round(cfg.detailed_interval / dt))
     detailed_every = v.integer("detailed_every", detailed_every, 0, 10**6)
-    if wheelsets == "elastic" and contact == "detailed" and detailed_every != 0:
-        raise ValueError(ELASTIC_HOLD)
     if contact == "detailed" and (isinstance(geometry, dict) or (isinstance(geometry, str) and geometry == "synthetic")):
         raise ValueError("geometry: the synthetic coned-tread table has no profiles, which the detailed contact "
                          "solves on; use it with contact='fast', or give a BranchTable of real profiles")

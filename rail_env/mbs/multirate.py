@@ -33,7 +33,6 @@ from rail_env.mbs.forces.wheel_rail import generalised_forces as fast_forces
 from rail_env.mbs.forces.wheel_rail_detailed import (DETAILED_OUTPUTS, element, generalised_forces,
                                                      pose_velocity)
 from rail_env.mbs.integrators import V_MIN, integrate, project_batch, rhs_batch
-from rail_env.mbs.config import ELASTIC_HOLD
 from rail_env.mbs.monitors import NON_FINITE
 
 #: key of the held correction in State.extra
@@ -68,13 +67,13 @@ def solve(model, el, Y, speed, mu, live) -> Held:
     and return the correction against the fast element at the same states. Members not ``live``
     (diverged, frozen) get no correction and count as converged."""
     speed = np.maximum(speed, V_MIN)  # as the integrator: creepages divide by V
-    pose, vel = pose_velocity(model, Y, speed)
+    Qf = np.zeros((Y.shape[0], model.n_q))
+    Wf = np.zeros((Y.shape[0], model.n_wheelsets, 2, N_OUT))
+    fast_forces(model.arrays, np.ascontiguousarray(Y), speed, mu, Qf, Wf)
+    pose, vel = pose_velocity(model, Y, speed, Wf)  # (the fast loads: an elastic wheel's static correction)
     pose[~live] = 0.0  # a frozen member is solved at the nominal pose, its correction dropped
     o = el.evaluate(pose, vel, mu)
     Qd, Wd = generalised_forces(model, Y, pose, o)
-    Qf = np.zeros_like(Qd)
-    Wf = np.zeros_like(Wd)
-    fast_forces(model.arrays, np.ascontiguousarray(Y), speed, mu, Qf, Wf)
     hq = Qd - Qf
     hw = np.zeros_like(Wd)
     hw[..., _OUT] = Wd[..., _OUT] - Wf[..., _OUT]
@@ -90,8 +89,6 @@ def advance(model, state, control, n_sub: int, out) -> None:
     ``out.info``: "detailed" True, "converged" (N,) every solve of the call converged, "solves"
     the number of solves, "iterations" (N, 2) their CG iterations and Gauss–Seidel sweeps, and
     "element" the element (its ``fields`` are those of the last solve)."""
-    if model.elastic_wheelset is not None and model.detailed_every != 0:
-        raise ValueError(ELASTIC_HOLD)
     el = element(model, state.n, cache=state.extra)
     if model.detailed_every == 0:
         return stagewise(model, state, control, n_sub, out, el)

@@ -286,15 +286,21 @@ def test_detailed_contact_sees_the_rims_roll_and_moves_the_pressure_to_the_field
     assert np.all(pe < 0.95 * pr)
 
 
-def test_detailed_contact_on_elastic_wheelsets_is_solved_at_every_stage(wheelset):
-    """The multirate hold is unstable on elastic wheelsets (`config.ELASTIC_HOLD`), so the detailed
-    contact is solved at every RK stage by default, and a hold is refused naming the parameter;
-    centred at 200 km/h the coupled run stays at the static wheel load."""
+def test_detailed_contact_on_elastic_wheelsets_is_integrated_stably(wheelset):
+    """The multirate scheme on elastic wheelsets: the detailed contact gets the same static
+    correction as the fast element, under the fast element's current loads
+    (`wheel_rail_detailed.static_correction_pose`), so that the held difference has no stiffness
+    of its own. (With the static share only, the wheel loads swung to 0 and 156 kN within 30 ms.)
+    Centred at 200 km/h the loads settle at the static wheel load (measured within 0.8 % after
+    30 ms), and a solve every 2 ms is within 0.5 % of a solve at every RK stage at 20 ms (measured
+    0.08 %)."""
     import rail_env
 
-    res = rail_env.simulate("centred", speed_kmh=200.0, duration=0.02, wheelsets="elastic", contact="detailed",
-                            elastic_wheelset=wheelset)
-    assert res.info["model"].detailed_every == 0 and res.converged.all() and not res.diverged
-    np.testing.assert_allclose(res.normal_force[-1], res.info["model"].static_wheel_load, rtol=0.08)
-    with pytest.raises(ValueError, match="detailed_every"):
-        build_model(dt=5e-4, wheelsets="elastic", elastic_wheelset=wheelset, contact="detailed", detailed_every=4)
+    kw = dict(speed_kmh=200.0, wheelsets="elastic", contact="detailed", elastic_wheelset=wheelset)
+    res = rail_env.simulate("centred", duration=0.1, output_interval=5e-3, **kw)
+    q0 = res.info["model"].static_wheel_load
+    assert res.converged.all() and not res.diverged
+    np.testing.assert_allclose(res.normal_force[res.t > 0.03], q0, rtol=0.015)
+    ref = rail_env.simulate("centred", duration=0.02, output_interval=5e-3, detailed_every=0, **kw)
+    i = int(np.argmin(np.abs(res.t - ref.t[-1])))  # the same instant, 20 ms
+    np.testing.assert_allclose(res.normal_force[i], ref.normal_force[-1], rtol=5e-3)

@@ -46,16 +46,14 @@ def element(model, n: int, grid: float | None = None, cache: dict | None = None)
     return el
 
 
-def pose_velocity(model, Y, speed):
+def pose_velocity(model, Y, speed, loads=None):
     """(pose (n, n_ws, 2, 4), velocity (n, n_ws, 2, 6)) of every wheel relative to its track body
     for state vectors Y (n, n_y) at running speeds (n,) [m/s]: y, z, roll, yaw [m, rad] and the
     forward speed V + ẋ (so that ξ matches the fast element's), ẏ, ż, roll rate, yaw rate, χ̇ —
     from the wheel and rail frames of `bodies` (`wheel_frame`, `rail_frame`): the frame the
     wheel's profile is fixed in, the axle's for a rigid wheelset. An elastic wheelset's frames
-    also carry the static correction at the static loads (`static_correction_pose`): the
-    detailed contact gets the truncated modes' quasi-static share at the loads of the static
-    equilibrium, in lateral, vertical and roll (the fast element's series compliance follows the
-    load; the difference is the residual's change with the dynamic load)."""
+    also carry its static correction (`static_correction_pose`) under ``loads``, the fast
+    element's per-wheel outputs (n, n_ws, 2, N_OUT) at the same states (None: the static loads)."""
     a = model.arrays
     Y = np.ascontiguousarray(np.atleast_2d(Y), dtype=float)
     n = Y.shape[0]
@@ -63,29 +61,45 @@ def pose_velocity(model, Y, speed):
     vel = np.zeros((n, len(a.ws_dof), 2, 6))
     _pose_velocity(a, Y, np.broadcast_to(np.asarray(speed, dtype=float), (n,)).copy(), pose, vel)
     if model.elastic_wheelset is not None:
-        pose[..., :3] += static_correction_pose(model)
+        pose[..., :3] += static_correction_pose(model, Y, loads)
     return pose, vel
 
 
-def static_correction_pose(model) -> np.ndarray:
-    """(2, 3) change (y, z, roll) [m, m, rad] of the left and right wheels' profile frames by the
-    residual flexibility of an elastic wheelset's truncated modes under the static coupling loads
-    (`ElasticWheelset.static_loads`), the roll about the contact coupling node as in `bodies.wheel_frame`;
-    zeros without the static correction."""
+def static_correction_pose(model, Y=None, loads=None) -> np.ndarray:
+    """(n, n_ws, 2, 3) change (y, z, roll) [m, m, rad] of each wheel's profile frame by the
+    residual flexibility of an elastic wheelset's truncated modes, the roll about the contact
+    coupling node as in `bodies.wheel_frame`; zeros without the static correction. As the fast
+    element's correction (`bodies.contact_compliance`): the wheel's own contact load as it is
+    — from ``loads`` (n, n_ws, 2, N_OUT), the fast element's outputs at the states Y (n, n_y):
+    lateral and vertical force and their moment about the node — and the other coupling loads
+    at their static values (`ElasticWheelset.static_loads`); with ``loads`` None all static
+    ((1, 1, 2, 3)). So the detailed contact's normal stiffness includes the same series
+    compliance as the fast element's, and their held difference stays small (`multirate`)."""
     from rail_env.constants import GRAVITY
 
     a, ews = model.arrays, model.elastic_wheelset
-    out = np.zeros((2, 3))
     if not np.any(a.ew_res):
-        return out
+        return np.zeros((1, 1, 2, 3))
     q0 = model.static_wheel_load
-    F = ews.static_loads(q0, q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY)
+    F0 = ews.static_loads(q0, q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY)
     names = ews.coupling_coordinates
     R = ews.residual_flexibility
     rc, bc = a.ew_node
+    shape = (1, 1) if loads is None else loads.shape[:2]
+    out = np.zeros(shape + (2, 3))
     for s, side in enumerate(("left", "right")):
-        uy, uz, rx = R[[names.index(f"wheel_rail_{side}.{c}") for c in ("y", "z", "roll")]] @ F
-        out[s] = (uy - rc * rx, uz - (1.0 - 2.0 * s) * bc * rx, rx)
+        sig = 1.0 - 2.0 * s
+        iy, iz, ir = (names.index(f"wheel_rail_{side}.{c}") for c in ("y", "z", "roll"))
+        F = np.broadcast_to(F0, shape + F0.shape).copy()
+        if loads is not None:
+            fy, fz = loads[..., s, O_FY], loads[..., s, O_FZ]
+            y_ws = np.atleast_2d(Y)[:, a.ws_dof + 1]  # O_YC is from the centre line, as the wheelset's y
+            dy = np.where(fz > 0.0, loads[..., s, O_YC] - y_ws - sig * bc, 0.0)  # contact from the node
+            F[..., iy], F[..., iz], F[..., ir] = fy, fz, dy * fz
+        u = F @ R[[iy, iz, ir]].T  # (…, 3): y, z, roll at the node
+        out[..., s, 0] = u[..., 0] - rc * u[..., 2]
+        out[..., s, 1] = u[..., 1] - sig * bc * u[..., 2]
+        out[..., s, 2] = u[..., 2]
     return out
 
 
@@ -120,7 +134,14 @@ def evaluate_detailed(model, y, speed, grid=None, mu=None):
     and friction coefficient mu [-] (default: the model's)."""
     mu = model.parameters.friction_coefficient if mu is None else float(mu)
     el = element(model, 1, grid)
-    pose, vel = pose_velocity(model, np.asarray(y)[None, :], np.array([float(speed)]))
+    Y = np.ascontiguousarray(np.asarray(y, dtype=float)[None, :])
+    loads = None
+    if model.elastic_wheelset is not None:  # the static correction under the fast element's loads
+        from rail_env.mbs.forces.wheel_rail import generalised_forces as fast_forces
+
+        Q, loads = np.zeros((1, model.n_q)), np.zeros((1, model.n_wheelsets, 2, N_OUT))
+        fast_forces(model.arrays, Y, np.array([float(speed)]), np.array([mu]), Q, loads)
+    pose, vel = pose_velocity(model, Y, np.array([float(speed)]), loads)
     o = el.evaluate(pose, vel, mu)
     fields = {(i, s): el.fields(0, i, s) for i in range(pose.shape[1]) for s in range(2)}
     return o.force[0], o.creep_force[0], o.power[0], o.max_pressure[0], fields
