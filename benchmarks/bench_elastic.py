@@ -40,6 +40,23 @@ def _stage_rows(m) -> list[Row]:
             for name, sec in t.items()]
 
 
+def _detailed_rows() -> list[Row]:
+    """contact="detailed" on elastic wheelsets (multirate, a solve every 2 ms), 0.5 s of the 410 km/h
+    hunting run, interleaved with the rigid coach's detailed run."""
+    kw = dict(duration=0.5, contact="detailed", output_interval=5e-3)
+    simulate("hunting", wheelsets="elastic", **{**kw, "duration": 0.05})  # compile, warm the element
+    el, rg = [], []
+    for _ in range(3):
+        el.append(simulate("hunting", wheelsets="elastic", **kw).wall_time)
+        rg.append(simulate("hunting", **kw).wall_time)
+    el, rg = np.array(el), np.array(rg)
+    return [Row("simulate('hunting', 0.5 s, wheelsets='elastic', contact='detailed'), a solve every 2 ms",
+                float(np.median(el)), float(el.min()), float(el.max()), budget="full elastic, detailed: ≥ 0.2× real time",
+                ratio=0.5 / float(np.median(el)),
+                note=f"ratio = simulated / wall time (the integration loop); the rigid coach's detailed run "
+                     f"{0.5 / float(np.median(rg)):.2f}× in the same rounds; {_load()}")]
+
+
 def run() -> list[Row]:
     simulate("hunting", duration=0.5, wheelsets="elastic")  # compile, build the basis
     simulate("hunting", duration=0.5)
@@ -54,7 +71,7 @@ def run() -> list[Row]:
     el, rg = np.array(el), np.array(rg)
     m = res.info["model"]
     n_rhs = 6.0 / m.dt * 4 * 2  # RK4 stages, the step halved at 410 km/h
-    return [*_stage_rows(m), Row(f"simulate('hunting', duration=6, wheelsets='elastic'), {m.elastic_wheelset.n_modes} modes per "
+    return [*_stage_rows(m), *_detailed_rows(), Row(f"simulate('hunting', duration=6, wheelsets='elastic'), {m.elastic_wheelset.n_modes} modes per "
                 f"wheelset, n_q = {m.n_q}, end to end", float(np.median(el)), float(el.min()), float(el.max()),
                 budget="full elastic model ≥ 1× real time", ratio=6.0 / float(np.median(el)),
                 note=f"ratio = simulated / wall time; the rigid coach's simulate in the same rounds "
