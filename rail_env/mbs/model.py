@@ -595,43 +595,72 @@ def static_modes(model: Model, chi_dot: float) -> np.ndarray:
     return np.linalg.solve(K, ews.coupling_matrix.T @ F + chi_dot ** 2 * fc)
 
 
-def settle_wheelsets(model: Model, y, speed: float, mu: float, tol: float = 1e-10, max_iter: int = 8):
+def settle_wheelsets(model: Model, y, speed: float, mu: float, tol: float = 1e-10, max_iter: int = 20):
     """The state ``y`` (n_y,) with each elastic wheelset's height, roll and modes in equilibrium
-    at ``speed`` [m/s], all else held: Newton on those coordinates' generalised forces (the
-    model's own right-hand side, so the contact moments about the coupling node, the bearings'
-    preload and the spin terms all enter; `static_modes` is the first guess). Stops when the
-    step is below ``tol`` [m, rad, m sqrt(kg)]; raises if it does not converge in ``max_iter``."""
+    at ``speed`` [m/s] and friction ``mu``, all else held: Newton with backtracking on those
+    coordinates' generalised forces from the model's own right-hand side (so the contact moments
+    about the coupling node, the static correction, the bearings' preload, the spin terms and
+    the creep forces of the deformed wheels all enter; `static_modes` is the first guess). First
+    frictionless (robust: the saturating creep law spoils the Jacobian at low speed), then with
+    ``mu`` from there. Steps below ``tol`` [m, rad, m sqrt(kg)] end a phase. Where height and
+    roll do not settle (a kick into flange contact: the gap is not smooth in them), only the
+    modes are settled on the rigid pose; if even they do not, the first guess is returned with
+    a RuntimeWarning (the run starts with a transient)."""
+    import warnings
+
+    a = model.arrays
+    nm = model.elastic_wheelset.n_modes
+    modes = [i for m0 in a.ws_mdof if m0 >= 0 for i in range(m0, m0 + nm)]
+    full = [i for d, m0 in zip(a.ws_dof, a.ws_mdof) if m0 >= 0 for i in (d + 2, d + 3)] + modes
+    for idx in (full, modes):
+        y1, ok = _newton_settle(model, y, speed, 1e-9, np.array(idx, dtype=np.int64), tol, max_iter)
+        if ok:
+            y2, ok = _newton_settle(model, y1, speed, mu, np.array(idx, dtype=np.int64), tol, max_iter)
+            return y2 if ok else y1
+    warnings.warn(f"settle_wheelsets: the elastic wheelsets' static equilibrium did not converge in {max_iter} "
+                  "Newton steps; the run starts from the modes' static deflection with a transient",
+                  RuntimeWarning, stacklevel=2)
+    return np.array(y, dtype=float)
+
+
+def _newton_settle(model: Model, y, speed: float, mu: float, idx, tol: float, max_iter: int):
+    """(state, converged) of `settle_wheelsets`' Newton over the coordinates ``idx`` at ``mu``."""
     from rail_env.mbs.rhs import _work, rhs
 
     a = model.arrays
-    n = a.n_q
-    idx = [i for d, m0 in zip(a.ws_dof, a.ws_mdof) if m0 >= 0
-           for i in (d + 2, d + 3, *range(m0, m0 + model.elastic_wheelset.n_modes))]
-    idx = np.array(idx, dtype=np.int64)
     y = np.array(y, dtype=float)
     w = _work(a)
     ydot = np.zeros_like(y)
     u = np.zeros(a.n_act)
-    hq, hw = np.zeros(n), np.zeros(w[1].shape)
+    hq, hw = np.zeros(a.n_q), np.zeros(w[1].shape)
 
     def forces(yy):
         rhs(a, yy, speed, 0.0, u, mu, hq, hw, ydot, w)
         return w[0][idx].copy()
 
     h = 1e-8
+    f0 = forces(y)
     for _ in range(max_iter):
-        f0 = forces(y)
         J = np.empty((idx.size, idx.size))
         for c, i in enumerate(idx):
             yp = y.copy()
             yp[i] += h
             J[:, c] = (forces(yp) - f0) / h
-        dx = np.linalg.solve(J, -f0)
-        y[idx] += dx
-        if np.max(np.abs(dx)) < tol:
-            return y
-    raise RuntimeError(f"settle_wheelsets: the elastic wheelsets' static equilibrium did not converge in "
-                       f"{max_iter} Newton steps (last step {np.max(np.abs(dx)):.2e})")
+        dx = np.linalg.lstsq(J, -f0, rcond=None)[0]
+        t = 1.0
+        while t >= 1e-3:  # backtracking: the residual must fall (a contact may open on a full step)
+            yt = y.copy()
+            yt[idx] += t * dx
+            ft = forces(yt)
+            if np.all(np.isfinite(ft)) and np.linalg.norm(ft) < np.linalg.norm(f0):
+                break
+            t *= 0.5
+        else:
+            return y, False
+        y, f0 = yt, ft
+        if np.max(np.abs(t * dx)) < tol:
+            return y, True
+    return y, False
 
 
 def rigid_pose(model: Model, lateral: float, yaw: float = 0.0, load: float = 0.0) -> tuple[float, float]:

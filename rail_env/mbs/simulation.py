@@ -55,7 +55,7 @@ class SimulationResult:
     converged: np.ndarray = None
     #: elastic wheelsets: (n_t, 4, 2, 3) deformation of each wheel at its contact coupling node
     #: (tape circle, bottom of the wheel) [m], x/y/z in the axle frame (the track frame to first
-    #: order); None for rigid wheelsets
+    #: order): the modes' plus the static correction's (y, z); None for rigid wheelsets
     wheel_deformation: np.ndarray = None
     #: elastic wheelsets: (n_t, 4) energy of each wheelset's modes, strain plus kinetic of the
     #: material velocities [J]; None for rigid wheelsets
@@ -177,13 +177,18 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
         derailed=bool(state.derailed[0]), diverged=bool(state.diverged[0]), reason=state.reasons()[0],
         scenario=scenario, contact=m.contact, dt=m.dt, wall_time=wall,
         info={"model": m, "kick": kick, "seed": seed, "n_sub": n_sub, "mu": float(state.mu[0])},
-        converged=rec["ok"], **_wheelset_deformation(m, Y),
+        converged=rec["ok"], **_wheelset_deformation(m, Y, W),
     )
 
 
-def _wheelset_deformation(m, Y) -> dict:
+def _wheelset_deformation(m, Y, W) -> dict:
     """wheel_deformation (n_t, n_ws, 2, 3) [m] and modal_energy (n_t, n_ws) [J] of the elastic
-    wheelsets from the recorded states Y (n_t, n_y); empty for rigid wheelsets."""
+    wheelsets from the recorded states Y (n_t, n_y) and wheel outputs W (n_t, n_ws, 2, N_OUT):
+    the modes' deformation at the contact node plus the static correction's under the recorded
+    loads (`wheel_rail_detailed.residual_deformation`, lateral and vertical); empty for rigid
+    wheelsets."""
+    from rail_env.mbs.forces.wheel_rail_detailed import residual_deformation
+
     ews = m.elastic_wheelset
     if ews is None:
         return {}
@@ -196,6 +201,7 @@ def _wheelset_deformation(m, Y) -> dict:
         w[:, i] = np.einsum("sxn,tn->tsx", a.ew_phi[:, :3], q)
         rate = qd - Y[:, n + d + 4, None] * a.ew_kj * q[:, a.ew_partner]  # material modal velocity
         e[:, i] = 0.5 * np.sum(rate ** 2 + (a.ew_omega * q) ** 2, axis=1)
+    w[..., 1:] += residual_deformation(m, Y, W)[..., :2]
     return {"wheel_deformation": w, "modal_energy": e}
 
 

@@ -13,6 +13,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rail_env.mbs.bodies import _rim, apply_wheel_wrench, elastic_forces, wheel_frame
 from rail_env.mbs.dynamics import step
@@ -144,18 +146,25 @@ def test_static_state_is_in_equilibrium_with_the_rims_inclined_outwards(elastic)
 def test_static_correction_makes_the_static_deflection_independent_of_the_cut_off(wheelset):
     """Issue #16: the residual flexibility of the truncated modes (series compliance at the
     contact plus the other loads' static share) makes the quasi-static deflection exact for any
-    cut-off. The static height of the wheelset's mean axis over 250 / 500 / 1000 Hz bases: without
+    cut-off. The vertical wheel deformation at the contact that simulate reports moves by 0.17 µm
+    (of 16 µm) over 250 / 500 / 1000 Hz bases. The static height of the wheelset's mean axis: without
     the correction it moves by 7.5 µm, with it by 0.8 µm, and by < 0.1 µm from 500 to 1000 Hz
     (measured 0.02 µm; what remains at 250 Hz is the bearings' and the lateral loads' share)."""
+    import rail_env
+
     heights = {}
     for corrected in (False, True):
         for f, dt in ((250.0, 5e-4), (500.0, 5e-4), (1000.0, 2.5e-4)):
             m = build_model(dt=dt, wheelsets="elastic", elastic_wheelset=wheelset, wheelset_max_frequency=f,
                             static_correction=corrected)
             heights[corrected, f] = static_state(m, 1, speed=200 / 3.6).y[0, m.dof_index("wheelset0", "z")]
-    spread = {c: np.ptp([heights[c, f] for f in (250.0, 500.0, 1000.0)]) for c in (False, True)}
+            if corrected:  # the reported deformation at the contact, modes plus correction
+                res = rail_env.simulate("centred", speed_kmh=200.0, duration=0.02, model_obj=m)
+                heights["w", f] = res.wheel_deformation[-1, 0, 0, 2]
+    spread = {c: np.ptp([heights[c, f] for f in (250.0, 500.0, 1000.0)]) for c in (False, True, "w")}
     assert spread[False] > 3e-6 and spread[True] < 0.15 * spread[False], spread
     assert abs(heights[True, 500.0] - heights[True, 1000.0]) < 1e-7
+    assert spread["w"] < 0.5e-6, spread  # measured 0.17 µm of 16 µm
 
 
 def _hunting(model, T=4.0):
@@ -223,15 +232,17 @@ def test_elastic_options_need_elastic_wheelsets(wheelset):
 
 def test_simulate_runs_elastic_wheelsets_and_reports_their_deformation(wheelset):
     """simulate(..., wheelsets="elastic"): the rigid model's fields plus the wheels' deformation
-    at the contacts and the modal energies; centred at 200 km/h the contact sinks by the static
-    vertical deflection (mean-axis frame) and the wheel loads stay the static ones."""
+    at the contacts (modes plus static correction) and the modal energies; centred at 200 km/h
+    the contact node sits 16 µm below the mean axis (the modes alone: 36 µm; the axle's bending
+    under the outboard journals pulls it down, the wheel's own load pushes it up) and the wheel
+    loads stay the static ones."""
     import rail_env
 
     res = rail_env.simulate("centred", speed_kmh=200.0, duration=0.3, wheelsets="elastic",
                             elastic_wheelset=wheelset)
     assert res.wheel_deformation.shape == (res.t.size, 4, 2, 3) and res.modal_energy.shape == (res.t.size, 4)
     wz = res.wheel_deformation[-1, :, :, 2]
-    assert np.all((wz < -20e-6) & (wz > -60e-6))  # measured −35 µm
+    assert np.all((wz < -12e-6) & (wz > -20e-6))  # measured −15.1 … −16.1 µm
     np.testing.assert_allclose(res.normal_force[-1], res.info["model"].static_wheel_load, rtol=2e-3)
     assert np.all(res.modal_energy > 0)
     rigid = rail_env.simulate("centred", speed_kmh=200.0, duration=0.1)
@@ -304,3 +315,14 @@ def test_detailed_contact_on_elastic_wheelsets_is_integrated_stably(wheelset):
     ref = rail_env.simulate("centred", duration=0.02, output_interval=5e-3, detailed_every=0, **kw)
     i = int(np.argmin(np.abs(res.t - ref.t[-1])))  # the same instant, 20 ms
     np.testing.assert_allclose(res.normal_force[i], ref.normal_force[-1], rtol=5e-3)
+
+
+@settings(max_examples=12, deadline=None, derandomize=True)
+@given(speed=st.floats(10.0, 410.0), kick=st.floats(-9e-3, 9e-3), yaw=st.floats(-3e-3, 3e-3),
+       mu=st.floats(0.05, 0.6))
+def test_any_start_runs_finite_or_is_flagged(elastic, speed, kick, yaw, mu):
+    """Property: from any kick, yaw, speed and μ in these ranges the elastic-wheelset coach
+    integrates 0.1 s to finite states, or flags the member (derailed / diverged), never NaN."""
+    s = static_state(elastic, 1, speed=speed / 3.6, lateral=kick, yaw=yaw, mu=mu)
+    out = step(elastic, s, n_sub=200)
+    assert s.derailed[0] or s.diverged[0] or (np.all(np.isfinite(s.y)) and np.all(np.isfinite(out.wheel)))

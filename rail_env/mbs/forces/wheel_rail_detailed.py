@@ -66,27 +66,39 @@ def pose_velocity(model, Y, speed, loads=None):
 
 
 def static_correction_pose(model, Y=None, loads=None) -> np.ndarray:
-    """(n, n_ws, 2, 3) change (y, z, roll) [m, m, rad] of each wheel's profile frame by the
-    residual flexibility of an elastic wheelset's truncated modes, the roll about the contact
-    coupling node as in `bodies.wheel_frame`; zeros without the static correction. As the fast
-    element's correction (`bodies.contact_compliance`): the wheel's own contact load as it is
-    — from ``loads`` (n, n_ws, 2, N_OUT), the fast element's outputs at the states Y (n, n_y):
-    lateral and vertical force and their moment about the node — and the other coupling loads
-    at their static values (`ElasticWheelset.static_loads`); with ``loads`` None all static
-    ((1, 1, 2, 3)). So the detailed contact's normal stiffness includes the same series
+    """(n, n_ws, 2, 3) change (y, z, roll) [m, m, rad] of each wheel's profile frame by the static
+    correction (`residual_deformation`), the roll about the contact coupling node as in
+    `bodies.wheel_frame`. So the detailed contact's normal stiffness includes the same series
     compliance as the fast element's, and their held difference stays small (`multirate`)."""
+    u = residual_deformation(model, Y, loads)
+    rc, bc = model.arrays.ew_node
+    out = np.empty_like(u)
+    out[..., 0] = u[..., 0] - rc * u[..., 2]
+    out[..., 1] = u[..., 1] - np.array([bc, -bc]) * u[..., 2]
+    out[..., 2] = u[..., 2]
+    return out
+
+
+def residual_deformation(model, Y=None, loads=None) -> np.ndarray:
+    """(n, n_ws, 2, 3) the static correction's deformation (y, z, roll) [m, m, rad] at each wheel's
+    contact coupling node: the residual flexibility of an elastic wheelset's truncated modes
+    under the wheel's own contact load as it is — from ``loads`` (n, n_ws, 2, N_OUT), the fast
+    element's outputs at the states Y (n, n_y): lateral and vertical force and their moment about
+    the node — and the other coupling loads at their static values (`ElasticWheelset.static_loads`),
+    as the fast element's correction (`bodies.contact_compliance`); with ``loads`` None all static
+    ((1, 1, 2, 3)). Zeros without the static correction."""
     from rail_env.constants import GRAVITY
 
     a, ews = model.arrays, model.elastic_wheelset
-    if not np.any(a.ew_res):
-        return np.zeros((1, 1, 2, 3))
+    shape = (1, 1) if loads is None else loads.shape[:2]
+    out = np.zeros(shape + (2, 3))
+    if ews is None or not np.any(a.ew_res):
+        return out
     q0 = model.static_wheel_load
     F0 = ews.static_loads(q0, q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY)
     names = ews.coupling_coordinates
     R = ews.residual_flexibility
-    rc, bc = a.ew_node
-    shape = (1, 1) if loads is None else loads.shape[:2]
-    out = np.zeros(shape + (2, 3))
+    bc = a.ew_node[1]
     for s, side in enumerate(("left", "right")):
         sig = 1.0 - 2.0 * s
         iy, iz, ir = (names.index(f"wheel_rail_{side}.{c}") for c in ("y", "z", "roll"))
@@ -96,10 +108,7 @@ def static_correction_pose(model, Y=None, loads=None) -> np.ndarray:
             y_ws = np.atleast_2d(Y)[:, a.ws_dof + 1]  # O_YC is from the centre line, as the wheelset's y
             dy = np.where(fz > 0.0, loads[..., s, O_YC] - y_ws - sig * bc, 0.0)  # contact from the node
             F[..., iy], F[..., iz], F[..., ir] = fy, fz, dy * fz
-        u = F @ R[[iy, iz, ir]].T  # (…, 3): y, z, roll at the node
-        out[..., s, 0] = u[..., 0] - rc * u[..., 2]
-        out[..., s, 1] = u[..., 1] - sig * bc * u[..., 2]
-        out[..., s, 2] = u[..., 2]
+        out[..., s, :] = F @ R[[iy, iz, ir]].T
     return out
 
 
