@@ -200,11 +200,11 @@ def test_stiffened_elastic_wheelsets_reproduce_the_rigid_limit_cycle(wheelset):
 def test_elastic_wheelsets_widen_the_limit_cycle_at_410(wheelset):
     """Paper Fig. 15: with elastic wheelsets the limit cycle is wider than the rigid one (measured
     9.8 mm against 7.4 mm, 5.68 against 5.90 Hz). The elastic result is converged in dt: 0.5 ms
-    and 0.25 ms agree within 0.5 % in amplitude and frequency."""
+    and 0.125 ms agree within 0.5 % in amplitude and frequency (measured 0.04 % and 0.01 %)."""
     p = passive_hunting_parameters()
     a_r, f_r = _hunting(build_model(p, dt=5e-4))
     a_5, f_5 = _hunting(build_model(p, dt=5e-4, wheelsets="elastic", elastic_wheelset=wheelset))
-    a_25, f_25 = _hunting(build_model(p, dt=2.5e-4, wheelsets="elastic", elastic_wheelset=wheelset,
+    a_25, f_25 = _hunting(build_model(p, dt=1.25e-4, wheelsets="elastic", elastic_wheelset=wheelset,
                                       wheelset_max_frequency=500.0))
     assert a_5 > 1.15 * a_r
     assert abs(a_5 / a_25 - 1) < 5e-3 and abs(f_5 / f_25 - 1) < 5e-3, (a_5, a_25, f_5, f_25)
