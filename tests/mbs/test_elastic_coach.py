@@ -279,9 +279,11 @@ def _centroid(patch) -> float:
 
 
 def test_detailed_contact_sees_the_rims_roll_and_moves_the_pressure_to_the_field_side(elastic, coach):
-    """Paper Fig. 10: in centred running the rims' outward roll under load moves the pressure of
-    the detailed contact towards the field side (measured: centroid 750.2 → 752.7 mm from the
-    centre, peak pressure 777 → 663 MPa). The detailed element gets each wheel's own profile
+    """Paper Fig. 10: in centred running the wheels' deformation under load — the rims' outward
+    roll (0.6 mrad) and the contact node's inward shift (0.3 mm), each moving it part of the way —
+    moves the pressure of the detailed contact towards the field side (measured: centroid
+    750.2 → 752.7 mm from the centre, 751.0 with the roll alone, 751.8 with the shift alone; peak
+    pressure 777 → 663 MPa). The detailed element gets each wheel's own profile
     frame (`wheel_rail_detailed.pose_velocity`, per wheel)."""
     from rail_env.mbs.forces.wheel_rail_detailed import evaluate_detailed
 
