@@ -211,14 +211,16 @@ def _flexible_overlap(A, tab, i1, w1, k, i, s, sig, L, r, ca, sa, dv):
     """The Hertz overlap of a patch at (σL, −r) with normal (−σ sin γ, cos γ) on a flexible wheel:
     the static correction's displacement d_n along the normal lowers the vertical overlap by
     d_n/cos γ, and its compliance c_n per unit N = N_v/cos γ lies in series as c_n/cos²γ per
-    unit N_v (`bodies.contact_compliance`). dv itself for a rigid wheel; ≤ 0: no contact."""
+    unit N_v (`bodies.contact_compliance`). Returns (δ_v, c_v): the overlap (dv itself for a rigid
+    wheel; ≤ 0: no contact) and the series compliance per unit N_v [m/N] (0 for a rigid wheel)."""
     cn, dn = contact_compliance(A, i, s, sig * L, -r, -sig * sa, ca)
     if cn <= 0.0:
-        return dv
+        return dv, 0.0
+    cv = cn / (ca * ca)
     dv0 = dv - dn / ca
     if dv0 <= 0.0:
-        return 0.0
-    return series_overlap(tab, i1, w1, k, dv0, cn / (ca * ca))
+        return 0.0, cv
+    return series_overlap(tab, i1, w1, k, dv0, cv), cv
 
 
 @njit(cache=True, inline="always")
@@ -326,7 +328,7 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
                 sa = _f(tab, i1, w1, k, X_SIN)
                 ell = L + u
                 if A.ws_mdof[i] >= 0:  # a flexible wheel's static correction
-                    dv = _flexible_overlap(A, tab, i1, w1, k, i, s, sig, L, r, ca, sa, dv)
+                    dv = _flexible_overlap(A, tab, i1, w1, k, i, s, sig, L, r, ca, sa, dv)[0]
                     if dv <= 0.0:
                         continue
                 Nv, N, a, b, p0 = normal_contact(tab, i1, w1, k, dv)
@@ -407,12 +409,9 @@ def wheel_rail_energy(A, q):
                     dv = -gap
                     cv = 0.0
                     if A.ws_mdof[i] >= 0:  # the static correction's series compliance stores ½ c_v N_v²
-                        ca = _f(tab, i1, w1, k, X_COS)
-                        cv = contact_compliance(A, i, s, (1.0 - 2.0 * s) * _f(tab, i1, w1, k, F_LEVER),
-                                                -_f(tab, i1, w1, k, F_RADIUS), -(1.0 - 2.0 * s) * _f(tab, i1, w1, k, X_SIN),
-                                                ca)[0] / (ca * ca)
-                        dv = _flexible_overlap(A, tab, i1, w1, k, i, s, 1.0 - 2.0 * s, _f(tab, i1, w1, k, F_LEVER),
-                                               _f(tab, i1, w1, k, F_RADIUS), ca, _f(tab, i1, w1, k, X_SIN), dv)
+                        dv, cv = _flexible_overlap(A, tab, i1, w1, k, i, s, 1.0 - 2.0 * s, _f(tab, i1, w1, k, F_LEVER),
+                                                   _f(tab, i1, w1, k, F_RADIUS), _f(tab, i1, w1, k, X_COS),
+                                                   _f(tab, i1, w1, k, X_SIN), dv)
                         if dv <= 0.0:
                             continue
                     tl, _, el = _law(tab, i1, w1, k, dv)
