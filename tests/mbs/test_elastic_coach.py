@@ -20,8 +20,7 @@ from rail_env.mbs.bodies import _rim, apply_wheel_wrench, elastic_forces, wheel_
 from rail_env.mbs.dynamics import step
 from rail_env.mbs.elastic_wheelset import ElasticWheelset
 from rail_env.mbs.model import build_model, static_state
-from rail_env.mbs.parameters import TrackParameters, VehicleParameters, passive_hunting_parameters
-from rail_env.mbs.rhs import energy
+from rail_env.mbs.parameters import VehicleParameters, passive_hunting_parameters
 from rail_env.mbs.simulation import dominant_frequency
 
 
@@ -100,21 +99,12 @@ def test_energy_is_conserved_without_damping_and_friction(wheelset):
     rigid bodies plus the modes' Jacobi integral (and the static correction's ½ c N²) stays
     within 1e-3 of the kick's over 1 s (measured 5.4e-5; 5.5e-4 without the static correction,
     the same at dt/2, so not integration error)."""
+    from tests.mbs.test_energy import kick_energy_drift, undamped  # the rigid coach's energy test, same kick
+
     ews = dataclasses.replace(wheelset, gyroscopic=False, damping_ratio=0.0)
-    p = VehicleParameters()
-    zero = {f.name: 0.0 for f in dataclasses.fields(p) if f.name.startswith("c_")}
-    p = dataclasses.replace(p, **zero, yaw_dampers=False, friction_torque=0.0, friction_coefficient=1e-9)
-    m = build_model(p, TrackParameters(c_y=0.0, c_z=0.0, c_roll=0.0), dt=2.5e-4, geometry="synthetic",
-                    wheelsets="elastic", elastic_wheelset=ews)
-    s = static_state(m, 1, speed=30.0, lateral=3e-3)
-    e0 = energy(m.arrays, s.y[0])
-    kick = e0 - energy(m.arrays, static_state(m, 1, speed=30.0).y[0])
-    es = []
-    for _ in range(20):
-        step(m, s, n_sub=200)
-        es.append(energy(m.arrays, s.y[0]))
+    kick, drift = kick_energy_drift(undamped("synthetic", wheelsets="elastic", elastic_wheelset=ews), 20, 200)
     assert kick > 10.0
-    assert np.max(np.abs(np.array(es) - e0)) < 1e-3 * kick
+    assert drift < 1e-3 * kick
 
 
 def test_static_state_is_in_equilibrium_with_the_rims_inclined_outwards(elastic):
