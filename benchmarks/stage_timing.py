@@ -1,6 +1,7 @@
 """Time per stage of the fast coach's step (issue #15): each force element of `rhs.rhs_inline`
 (with elastic wheelsets, issue #16, their own forces; their kinematics are in the wheel–rail
-element's frames and their bearing columns in the springs' rows),
+element's frames and their bearing columns in the springs' rows; with the elastic ring track its
+own forces and, inside the wheel–rail element, its two passes over the mode shapes),
 the kinematics the wheel–rail element reads (`bodies.wheel_frame`, `rail_frame`), the monitors,
 the whole right-hand side, an RK4 step with the monitors, each in its own compiled loop of
 ``reps`` evaluations at one state of the 410 km/h limit cycle (the loops write into Q, so the
@@ -22,12 +23,16 @@ from rail_env.mbs.forces.wheel_rail import side_pose, wheel_rail_forces
 from rail_env.mbs.forces.yaw_damper import yaw_damper_forces
 from rail_env.mbs.integrators import Members, Outputs, _advance_one, _scratch
 from rail_env.mbs.monitors import derailment, divergence, nadal_limit
-from rail_env.mbs.bodies import elastic_forces, gyroscopic, rail_frame, wheel_frame
+from rail_env.mbs.bodies import elastic_forces, gyroscopic, rail_frame, ring_apply, ring_prepare, wheel_frame
+from rail_env.mbs.track.coupling import ring_forces, ring_load
 from rail_env.mbs.rhs import _work, held_corrections, rhs_inline
 
 STAGES = ("springs and dampers", "bump stops", "dry-friction yaw joint", "yaw dampers", "actuators",
           "wheel–rail fast", "held corrections", "gyroscopic", "elastic wheelsets' own forces (elastic_forces)",
           "kinematics: wheel and rail frames of the 8 wheels (inside wheel–rail fast)",
+          "elastic ring track's own forces (ring_forces)",
+          "ring track: rail-mode coordinates from its modes (ring_prepare, inside wheel–rail fast)",
+          "ring track: the wheels' loads to its modal forces (ring_apply, inside wheel–rail fast)",
           "monitors: divergence and derailment (once per step)", "right-hand side (all of them)",
           "RK4 step with monitors")
 
@@ -42,7 +47,7 @@ def _loop(which, reps, A, y, V, u, mu, hq, hw, ydot, w, timer, flags):
     v = y[n:2 * n]
     xd = y[2 * n:2 * n + A.n_yd]
     z = y[2 * n + A.n_yd:]
-    Q, wheel, branch, stroke, force, scr = w
+    Q, wheel, branch, stroke, force, scr, rs = w
     acc = 0.0
     q0 = q[0]
     v0 = v[0]
@@ -63,7 +68,7 @@ def _loop(which, reps, A, y, V, u, mu, hq, hw, ydot, w, timer, flags):
         elif which == 4:
             actuator_forces(A, u, Q)
         elif which == 5:
-            wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr)
+            wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr, rs)
         elif which == 6:
             held_corrections(hq, hw, Q, wheel)
         elif which == 7:
@@ -71,13 +76,25 @@ def _loop(which, reps, A, y, V, u, mu, hq, hw, ydot, w, timer, flags):
         elif which == 8:
             elastic_forces(A, q, v, Q)
         elif which == 9:
+            ring_prepare(A, q, v, rs)
             for i in range(A.wr_ws.shape[0]):
                 for s in range(2):
                     ws, wv = wheel_frame(A, q, v, i, s)
-                    tr, tv = rail_frame(A, q, v, i, s)
+                    tr, tv = rail_frame(A, q, v, i, s, rs)
                     ul, phl, psl, zrel = side_pose(1.0 - 2.0 * s, A.wr_r0, ws, tr)
                     Q[0] += ul + phl + psl + zrel + wv[0] + wv[4] + wv[5] + tv[0]
         elif which == 10:
+            ring_forces(A, q, v, Q)
+        elif which == 11:
+            ring_prepare(A, q, v, rs)
+            Q[0] += rs[0, 0]
+        elif which == 12:
+            if A.rt_dof >= 0:
+                for i in range(A.wr_ws.shape[0]):  # the loads of a step: every wheel on its rail
+                    for s in range(2):
+                        ring_load(A, rs, i, s, 1e3, 1e3, 5e4, 10.0)
+            ring_apply(A, rs, q, Q)
+        elif which == 13:
             Q[0] += divergence(A, y)
             derailment(A, wheel, nadal_limit(A, mu), 5e-4, timer, flags)
         else:

@@ -17,6 +17,12 @@ Body kinds (generalised coordinates, in this order):
   p (in the parent's frame) moves by u_c + θ_c × (p + a) + (ψ_b − ψ_c) e_z × a.
 - ``TRACK3``  y, z, φ — the simple track body of paper Fig. 6 (reference point at the top of
   rail on the centre line).
+- ``RING``  s, q_1 … q_n — the elastic ring track (`rail_env.mbs.track`, paper §2.2, eq. 28): the
+  distance s travelled along the ring (ṡ = V, `rhs`; the contacts are at x_i = x_i0 + s) and
+  the track's block modes below a cut-off (`track.modal`), unit modal mass. All wheelsets run on
+  the one body. It moves each rail's profile frame by the rail head's motion at the moving
+  contact (`rail_frame`) and takes the contact's reaction there (`apply_rail_reaction`); its own
+  stiffness and damping are linear (the suspension's sparse K and C, `model`).
 - ``MODAL``  q*_1 … q*_n — the deformation of an elastic wheelset (`elastic_wheelset`, paper
   eq. 18–27): the contact-fixed modal coordinates of the free–free modes, unit modal mass. Its
   ``parent`` is the WHEELSET body whose axle frame 𝒜 carries it (the mean-axis frame: the rigid
@@ -42,9 +48,13 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-RIGID6, WHEELSET, BOLSTER, TRACK3, MODAL = 0, 1, 2, 3, 4
-#: number of generalised coordinates of each kind (MODAL: its number of modes)
-N_DOF = {RIGID6: 6, WHEELSET: 6, BOLSTER: 1, TRACK3: 3, MODAL: 0}
+# the ring track's kernels, re-exported: the elements see the bodies through this module only
+from rail_env.mbs.track.coupling import (rail_compliance, ring_apply, ring_head, ring_heads, ring_load,  # noqa: F401
+                                         ring_prepare, ring_scratch)
+
+RIGID6, WHEELSET, BOLSTER, TRACK3, MODAL, RING = 0, 1, 2, 3, 4, 5
+#: number of generalised coordinates of each kind (MODAL, RING: plus their number of modes)
+N_DOF = {RIGID6: 6, WHEELSET: 6, BOLSTER: 1, TRACK3: 3, MODAL: 0, RING: 1}
 #: names of the coordinates of each kind
 DOF_NAMES = {
     RIGID6: ("x", "y", "z", "roll", "pitch", "yaw"),
@@ -66,30 +76,30 @@ class Body:
     """One body of the model (Python-side description, compiled into arrays by `model`)."""
 
     name: str  #: e.g. "carbody", "bogie0", "wheelset2", "track1"
-    kind: int  #: RIGID6, WHEELSET, BOLSTER or TRACK3
+    kind: int  #: RIGID6, WHEELSET, BOLSTER, TRACK3, MODAL or RING
     mass: float  #: [kg]
     inertia: tuple  #: (Ixx, Iyy, Izz) [kg m²] about the CoG (BOLSTER: Izz used)
     position: tuple  #: nominal CoG / reference point (x, y, z) [m] in the coach frame, z above rail
     parent: int = GROUND  #: BOLSTER: index of the carbody it rides on
     held: tuple = ()  #: coordinates held at zero by the drive (e.g. ("x",) for the carbody)
-    n_modes: int = 0  #: MODAL: number of modal coordinates
+    n_modes: int = 0  #: MODAL, RING: number of modal coordinates
 
     @property
     def n_dof(self) -> int:
-        return N_DOF[self.kind] + (self.n_modes if self.kind == MODAL else 0)
+        return N_DOF[self.kind] + (self.n_modes if self.kind in (MODAL, RING) else 0)
 
     @property
     def dof_names(self) -> tuple:
-        """Names of this body's coordinates (MODAL: "mode0", "mode1", …)."""
-        if self.kind == MODAL:
-            return tuple(f"mode{j}" for j in range(self.n_modes))
+        """Names of this body's coordinates (MODAL: "mode0", "mode1", …; RING: "s", "mode0", …)."""
+        if self.kind in (MODAL, RING):
+            return ("s",) * (self.kind == RING) + tuple(f"mode{j}" for j in range(self.n_modes))
         return DOF_NAMES[self.kind]
 
     def mass_diagonal(self) -> np.ndarray:
-        """Diagonal of the mass matrix over this body's coordinates [kg, kg m²; MODAL: 1, the
-        modes are mass-normalised]."""
-        if self.kind == MODAL:
-            return np.ones(self.n_modes)
+        """Diagonal of the mass matrix over this body's coordinates [kg, kg m²; MODAL, RING: 1, the
+        modes are mass-normalised; the distance s is held, its rate is the running speed]."""
+        if self.kind in (MODAL, RING):
+            return np.ones(self.n_dof)
         m, (ix, iy, iz) = self.mass, self.inertia
         return np.array({RIGID6: [m, m, m, ix, iy, iz], WHEELSET: [m, m, m, ix, iy, iz],
                          BOLSTER: [iz], TRACK3: [m, m, ix]}[self.kind], dtype=float)
@@ -407,15 +417,22 @@ def wheel_frame(A, q, v, i, s):
 
 
 @njit(cache=True, inline="always")
-def rail_frame(A, q, v, i, s):
+def rail_frame(A, q, v, i, s, rs):
     """The frame of the rail profile under wheel s of wheelset i: the pose (y, z, φ) [m, rad] of
-    the track body's reference (top of rail, centre line) and its velocity (ẏ, ż, φ̇); zeros on
-    rigid ground (no track body). TRACK3: the same frame for both rails."""
+    the track body's reference (top of rail, centre line) and its velocity (ẋ, ẏ, ż, φ̇); zeros
+    on rigid ground (no track body). TRACK3: the same frame for both rails (no ẋ). RING: the
+    frame that moves rail s's crown (at y_c) by the rail head's motion at the contact, rotating
+    it by the head's roll about the crown — (u_y, u_z − y_c θ, θ) and the material rates, ẋ
+    the rail's longitudinal velocity (rs: `ring_prepare` has run)."""
     b = A.wr_track[i]
     if b < 0:
-        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
+    if A.kind[b] == RING:
+        d, w = ring_head(A, rs, q, i, s)
+        yc = A.rt_crown[s]
+        return (d[1], d[2] - yc * d[3], d[3]), (w[0], w[1], w[2] - yc * w[3], w[3])
     d = A.dof[b]
-    return (q[d], q[d + 1], q[d + 2]), (v[d], v[d + 1], v[d + 2])
+    return (q[d], q[d + 1], q[d + 2]), (0.0, v[d], v[d + 1], v[d + 2])
 
 
 @njit(cache=True, inline="always")
@@ -468,12 +485,17 @@ def contact_compliance(A, i, s, py, pz, ny, nz):
 
 
 @njit(cache=True, inline="always")
-def apply_rail_reaction(A, Q, i, s, ly, lz, fy, fz):
-    """Subtract from Q (n_q,) the lateral and vertical force (fy, fz) [N] of the rail on wheel s
-    of wheelset i — its reaction on the rail — acting at (ly, lz) [m] from the track body's
-    reference (its roll axis at the rail tops). Rigid ground takes nothing."""
+def apply_rail_reaction(A, Q, i, s, ly, lz, fx, fy, fz, q, rs):
+    """Subtract from Q (n_q,) the force (fx, fy, fz) [N] of the rail on wheel s of wheelset i —
+    its reaction on the rail — acting at (ly, lz) [m] from the track body's reference (its roll
+    axis at the rail tops; TRACK3 takes y, z and roll, not x). RING: the load on rail s at the
+    contact position (coordinates q), moved to the crown with its moment, into the rail-mode
+    loads of rs (`ring_apply` maps them). Rigid ground takes nothing."""
     b = A.wr_track[i]
     if b < 0:
+        return
+    if A.kind[b] == RING:
+        ring_load(A, rs, i, s, -fx, -fy, -fz, -((ly - A.rt_crown[s]) * fz - lz * fy))
         return
     d = A.dof[b]
     Q[d] -= fy

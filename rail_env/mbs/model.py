@@ -22,7 +22,7 @@ from rail_env.constants import GRAVITY
 from rail_env.contact.fastsim import grid_constants
 from rail_env.contact.material import Material
 from rail_env.mbs import vehicle as _vehicle
-from rail_env.mbs.bodies import BOLSTER, GROUND, MODAL, RIGID6, TRACK3, WHEELSET, Body
+from rail_env.mbs.bodies import BOLSTER, GROUND, MODAL, RIGID6, RING, TRACK3, WHEELSET, Body
 from rail_env.mbs.config import CONTACT_MODELS, DEFAULTS, MU, Defaults
 from rail_env.mbs.forces import actuators, bump_stop, friction_yaw, spring_damper, yaw_damper
 from rail_env.mbs.forces.creep import CREEP_LAWS
@@ -111,6 +111,27 @@ class Arrays(NamedTuple):
     #: (2, 3) residual displacement (y, z, roll) [m, m, rad] at each contact node from the other
     #: coupling loads at their static values (the other wheel's load, the bearings' preload)
     ew_res_static: np.ndarray
+    # the elastic ring track (a RING body, `track.modal`); empty without one
+    rt_dof: int  #: its first coordinate (the distance s; its modes follow), −1 without a ring track
+    rt_x0: np.ndarray  #: (n_ws,) each wheelset's contact position on the ring at s = 0 [m]
+    rt_mode_ptr: np.ndarray  #: (n_blocks + 1,) the kept modes of each Bloch block
+    rt_rail_ptr: np.ndarray  #: (n_blocks + 1,) into rt_rail_mode
+    rt_rail_mode: np.ndarray  #: the rail modes of each block (per rail)
+    rt_phi_ptr: np.ndarray  #: (n_blocks + 1,) into rt_phi
+    rt_phi: np.ndarray  #: flat (2 n_i, n_k) rail rows of each block's kept modes
+    rt_head: np.ndarray  #: (4, n_r) rail modes' head motion (u_x, u_y, u_z, θ) amplitudes, section frame
+    rt_mode_c: np.ndarray  #: (n_r,) wavenumber index c of each rail mode
+    rt_mode_sin: np.ndarray  #: (n_r,) 1 where β = π/2
+    rt_cos: np.ndarray  #: (2,) cos of each rail's inclination roll
+    rt_sin: np.ndarray  #: (2,) sin of it
+    rt_dk: float  #: 2π / l_R [1/m]
+    rt_cmax: int  #: largest c
+    rt_crown: np.ndarray  #: (2,) lateral position of each rail's crown [m]
+    rt_res: np.ndarray  #: (n_bay, 2, 4, 4) residual flexibility at the crowns over one bay (`track.modal`)
+    rt_bay: float  #: sleeper spacing [m]
+    rt_omega2: np.ndarray  #: (n_k,) squared frequencies of the kept modes [1/s²]
+    rt_damp_ptr: np.ndarray  #: (n_blocks + 1,) into rt_damp
+    rt_damp: np.ndarray  #: flat (n_k, n_k) modal damping of each block [1/s]
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,6 +157,8 @@ class Model:
     config: Defaults = DEFAULTS  #: the resolved defaults the model was built with
     #: wheelsets="elastic": the `ElasticWheelset` (cut off at the model's mode limit) of all four
     elastic_wheelset: object = None
+    #: track_model="elastic": the ring track in its kept modes (`rail_env.mbs.track.modal.ModalTrack`)
+    elastic_track: object = None
 
     @property
     def n_q(self) -> int:
@@ -227,7 +250,8 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 merge_distance: float | None = None, detailed_every: int | None = None,
                 detailed_grid: float | None = None, detailed_tol: float | None = None,
                 wheelsets: str = "rigid", elastic_wheelset=None,
-                wheelset_max_frequency: float | None = None, static_correction: bool = True) -> Model:
+                wheelset_max_frequency: float | None = None, static_correction: bool = True,
+                track_model: str = "simple", elastic_track=None, track_max_frequency: float | None = None) -> Model:
     """Build the model.
 
     config: the numerics' defaults (`rail_env.mbs.config.Defaults`, default `DEFAULTS`); the
@@ -266,6 +290,13 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     contact normal, from the (y, z, roll) block; `bodies.contact_compliance`), so that the static
     normal deflection at the contact is exact for any cut-off; quasi-static, so it adds no state
     and no creepage.
+
+    track_model: "simple" (the track bodies of paper Fig. 6, ``track``) or "elastic" (issue #16):
+    the elastic ring track of paper §2.2 (``elastic_track``, an `ElasticTrack`, default
+    `elastic_track()`: UIC60 rails, 128 sleepers, rail modes below 3 kHz) as one RING body under
+    all wheelsets, in its block modes below ``track_max_frequency`` [Hz] (default: ω·dt ≤ 2, as
+    the wheelsets') with the rest's residual static flexibility in series with the normal contact
+    when ``static_correction`` (`rail_env.mbs.track.modal`). ``track`` is then unused.
     """
     cfg = DEFAULTS if config is None else config
     if not isinstance(cfg, Defaults):
@@ -292,6 +323,9 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
         raise ValueError("geometry: the synthetic coned-tread table has no profiles, which the detailed contact "
                          "solves on; use it with contact='fast', or give a BranchTable of real profiles")
     material = Material() if material is None else material
+    v.choice("track_model", track_model, ("simple", "elastic"))
+    if track_model == "elastic":  # the ring track replaces the simple track bodies
+        t = dataclasses.replace(t, rigid=True)
     if vehicle == "coach":
         topo = _vehicle.coach(p, t)
         wheel_load = p.static_wheel_load
@@ -308,6 +342,12 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
         raise ValueError("elastic_wheelset, wheelset_max_frequency: only with wheelsets='elastic'")
     if not isinstance(static_correction, bool):
         raise ValueError(f"static_correction: expected True or False, got {static_correction!r}")
+    mtrack = None
+    if track_model == "elastic":
+        mtrack = _modal_track(elastic_track, track_max_frequency, dt)
+        topo = _with_ring(topo, mtrack.n_modes)
+    elif elastic_track is not None or track_max_frequency is not None:
+        raise ValueError("elastic_track, track_max_frequency: only with track_model='elastic'")
     if action_mode == "semi_active" and not topo.yaw_dampers:
         raise ValueError("action_mode: 'semi_active' needs yaw dampers (parameters.yaw_dampers=True)")
 
@@ -342,6 +382,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 ws_dof=dof[ws], ws_Iyy=np.array([topo.bodies[i].inertia[1] for i in ws]))
     kin = (kind, dof, parent_dof, pivot, n_q)
     modal_dof = {b.parent: dof[i] for i, b in enumerate(topo.bodies) if b.kind == MODAL}
+    ring = [i for i, b in enumerate(topo.bodies) if b.kind == RING]
     arrs.update(spring_damper.build(topo.springs, topo.rot_springs, kin,
                                     _bearing_modes(ews, modal_dof, p) if ews is not None else None))
     arrs.update(bump_stop.build(topo.bump_stops, p.bump_stop_curve, kin))
@@ -358,8 +399,10 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
         bound[d + 4] = np.inf  # spin angle grows
         bound[n_q + d + 4] = 1e4
     for i, b in enumerate(topo.bodies):
-        if b.kind == MODAL:  # q* [m sqrt(kg)]: 1 is metres of deformation
+        if b.kind in (MODAL, RING):  # q* [m sqrt(kg)]: 1 is metres of deformation
             bound[n_q + dof[i]:n_q + dof[i] + b.n_dof] = 1e5
+        if b.kind == RING:
+            bound[dof[i]] = np.inf  # the distance grows
     if fastsim_grid is None:
         fastsim_grid = (4, 4) if creep == "hybrid" else (10, 10)
     grid = v.sequence("fastsim_grid", fastsim_grid, 2, "integers (nx, ny) in [1, 100]")
@@ -371,9 +414,11 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 wr_r0=p.wheel_radius, wr_G=material.G, wr_creep=CREEP_LAWS[creep],
                 wr_fastsim=grid_constants(int(nx), int(ny), False), n_q=n_q, n_yd=n_yd, n_fr=n_fr, n_act=n_act, bound=bound,
                 nadal_tan=math.tan(amax), nadal_time=0.05, u_climb=u0 + (table.shape[0] - 1) * du - du,
-                wr_merge=merge_distance, creep_rate=_creep_rate(table, u0, du, wheel_load, material, p, ews))
+                wr_merge=merge_distance, creep_rate=_creep_rate(table, u0, du, wheel_load, material, p, ews, mtrack))
     arrs.update(_elastic_arrays(ews, [modal_dof.get(int(i), -1) for i in ws], static_correction, wheel_load,
                                 wheel_load - 0.5 * p.wheelset_mass * GRAVITY))
+    arrs.update(_ring_arrays(mtrack, int(dof[ring[0]]) if ring else -1,
+                             [topo.bodies[i].position[0] for i in ws], static_correction))
     arrays = Arrays(**arrs)
     # static Hertz approach on the branch that touches at u = 0
     i0 = int(round(-u0 / du))
@@ -383,17 +428,21 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     return Model(parameters=p, track=t, topology=topo, arrays=arrays, contact=contact, action_mode=action_mode,
                  dt=dt, material=material, contact_geometry=geo, static_wheel_load=wheel_load,
                  detailed_every=detailed_every, detailed_grid=detailed_grid, detailed_tol=detailed_tol,
-                 config=cfg, elastic_wheelset=ews,
+                 config=cfg, elastic_wheelset=ews, elastic_track=mtrack,
                  static_penetration=pen)
 
 
-def _creep_rate(table, u0, du, wheel_load, material, p, ews=None) -> float:
+def _creep_rate(table, u0, du, wheel_load, material, p, ews=None, mtrack=None) -> float:
     """V × the fastest creep-damping rate: the spin mode, λ = 2 f11 r0² / (I_yy V) with
     f11 = G a b C11 at the static load (the integrator sub-divides its step when λ dt > 1.5);
     with elastic wheelsets also the creep damping on the modes' apparent mass at the contact,
     λ = f11 Σ_j φ_j² / V along x and y, doubled for accuracy rather than stability (hunting at
     410 km/h, 500 Hz modes: λ dt = 1.46 at dt = 0.5 ms puts the limit-cycle amplitude 2.3 % off
-    the dt-converged one, λ dt = 0.73 within 0.01 %)."""
+    the dt-converged one, λ dt = 0.73 within 0.01 %). With the ring track the rail head's
+    apparent mass lies in series (the creep damper acts on the relative velocity: λ = f11 (1/m_w +
+    1/m_r)/V), and that relaxation is kept inside RK4's stability interval with a margin, λ h ≤
+    2.5 (of 2.79): its accuracy does not reach the motion (centred at 200 km/h, 4, 7 and 13
+    sub-steps give the vertical force ripple within 0.01 %, the lateral force within 0.01 %)."""
     from rail_env.mbs.forces.wheel_rail_table import X_A1, X_B1, X_C11
 
     i0 = int(round(-u0 / du))
@@ -401,9 +450,13 @@ def _creep_rate(table, u0, du, wheel_load, material, p, ews=None) -> float:
     n13 = wheel_load ** (1.0 / 3.0)
     f11 = material.G * table[i0, k0, X_A1] * table[i0, k0, X_B1] * n13 * n13 * table[i0, k0, X_C11]
     rate = 2.0 * f11 * p.wheel_radius ** 2 / p.wheelset_inertia_y
+    inv_w = np.zeros(2)  # 1/apparent mass along x and y at the contact: wheel, rail
     if ews is not None:
         phi = ews.coupling_matrix
-        rate = max(rate, 2.0 * f11 * float(np.max(np.sum(phi[:6] ** 2, axis=1))))
+        inv_w = np.max(np.sum(phi[:6] ** 2, axis=1).reshape(2, 3)[:, :2], axis=0)
+        rate = max(rate, 2.0 * f11 * float(np.max(inv_w)))
+    if mtrack is not None:  # the sub-step rule is λ h ≤ 1.5 for `creep_rate`: 1.5/2.5 for λ h ≤ 2.5
+        rate = max(rate, 0.6 * f11 * float(np.max(inv_w + ring_inverse_mass(mtrack))))
     return rate
 
 
@@ -436,6 +489,74 @@ def _elastic_wheelset(ews, fmax, dt):
                          f"RK4 step dt ≤ {ELASTIC_OMEGA_DT / (2 * np.pi * top):.2e} s (ω·dt ≤ {ELASTIC_OMEGA_DT}); "
                          f"at dt = {dt} s keep wheelset_max_frequency below {limit:.0f} Hz")
     return cut
+
+
+#: default ring-track mode limit beyond the RK4 rule [Hz]: none (the rule gives 637 Hz at 0.5 ms)
+TRACK_MAX_FREQUENCY = 3000.0
+
+
+def _modal_track(track, fmax, dt):
+    """The ring track reduced to its block modes below ``fmax`` [Hz] (default ω·dt ≤ 2, checked
+    against RK4 at ``dt``; `track.modal`)."""
+    from rail_env.mbs.track.modal import modal_track
+
+    limit = ELASTIC_OMEGA_DT / (2 * np.pi * dt)
+    if fmax is None:
+        fmax = min(TRACK_MAX_FREQUENCY, limit)
+    fmax = v.in_range("track_max_frequency", fmax, 1.0, TRACK_MAX_FREQUENCY)
+    if fmax > limit * (1 + 1e-12):
+        raise ValueError(f"track_max_frequency: modes up to {fmax:.0f} Hz need an RK4 step dt ≤ "
+                         f"{ELASTIC_OMEGA_DT / (2 * np.pi * fmax):.2e} s (ω·dt ≤ {ELASTIC_OMEGA_DT}); at dt = {dt} s "
+                         f"keep track_max_frequency below {limit:.0f} Hz")
+    return modal_track(track, fmax)
+
+
+def ring_inverse_mass(mtrack) -> np.ndarray:
+    """(2,) largest 1/apparent mass [1/kg] of the kept track modes at a rail crown along x and y
+    over the sleeper bay: Σ_k ψ_k² (ψ_k the mode's crown motion, unit modal mass)."""
+    out = np.zeros(2)
+    dx = mtrack.track.parameters.sleeper_spacing
+    for x in np.linspace(0.0, dx, 5)[:-1]:
+        for c in (0, 1):
+            e = np.zeros(4)
+            e[c] = 1.0
+            out[c] = max(out[c], float(np.sum(mtrack.modal_load([x], [0], [e]) ** 2)))
+    return out
+
+
+def _with_ring(topo, n_modes: int):
+    """The topology on the ring track: no simple track bodies (their springs go with them), one
+    RING body (the distance and ``n_modes`` modes) under all wheelsets, appended last."""
+    from rail_env.mbs.vehicle import Topology
+
+    drop = {b for b in topo.tracks if b != GROUND}
+    if drop:
+        raise ValueError("track_model: build the elastic track on a topology without simple track bodies")
+    ring = Body("ring_track", RING, 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), held=("s",), n_modes=n_modes)
+    return dataclasses.replace(topo, bodies=topo.bodies + (ring,), tracks=(len(topo.bodies),) * len(topo.wheelsets))
+
+
+def _ring_arrays(mtrack, rdof: int, x_ws, static_correction: bool = True) -> dict:
+    """The RING arrays of `Arrays` (empty without a ring track); the wheelsets' contacts at
+    x_i0 = l_R/2 + x_i (x_i their position in the coach frame)."""
+    e_i, e_f = np.zeros(1, np.int64), np.zeros(0)
+    if mtrack is None:
+        return {"rt_dof": -1, "rt_x0": np.zeros(len(x_ws)), "rt_mode_ptr": e_i, "rt_rail_ptr": e_i,
+                "rt_rail_mode": np.zeros(0, np.int64), "rt_phi_ptr": e_i, "rt_phi": e_f, "rt_head": np.zeros((4, 0)),
+                "rt_mode_c": np.zeros(0, np.int64), "rt_mode_sin": np.zeros(0, np.int64), "rt_cos": np.ones(2),
+                "rt_sin": np.zeros(2), "rt_dk": 0.0, "rt_cmax": 0, "rt_crown": np.zeros(2),
+                "rt_res": np.zeros((1, 2, 4, 4)), "rt_bay": 1.0, "rt_omega2": e_f, "rt_damp_ptr": e_i,
+                "rt_damp": e_f}
+    tr = mtrack.track
+    args = tr.kernel_args
+    return {"rt_dof": rdof, "rt_x0": 0.5 * tr.ring_length + np.asarray(x_ws, float),
+            "rt_mode_ptr": mtrack.mode_ptr, "rt_rail_ptr": mtrack.rail_ptr, "rt_rail_mode": mtrack.rail_mode,
+            "rt_phi_ptr": mtrack.phi_ptr, "rt_phi": mtrack.phi, "rt_head": args[5], "rt_mode_c": args[6],
+            "rt_mode_sin": args[7], "rt_cos": args[8], "rt_sin": args[9], "rt_dk": float(args[10]),
+            "rt_cmax": int(args[11]), "rt_crown": mtrack.crown_y,
+            "rt_res": mtrack.residual if static_correction else np.zeros_like(mtrack.residual),
+            "rt_bay": float(tr.parameters.sleeper_spacing), "rt_omega2": mtrack.omega ** 2,
+            "rt_damp_ptr": mtrack.damping_ptr, "rt_damp": mtrack.damping}
 
 
 def _with_modes(topo, n_modes: int):
@@ -571,11 +692,13 @@ def static_state(model: Model, n: int = 1, *, speed: float, lateral: float = 0.0
         eta = static_modes(model, speed / model.rolling_radius)
         for m0 in a.ws_mdof:
             y[:, m0:m0 + eta.size] = eta
+    if model.elastic_wheelset is not None or model.elastic_track is not None:
         settled = {}
         for m_ in range(n):
-            key = y[m_].tobytes()
+            key = (y[m_].tobytes(), float(mu[m_]))
             if key not in settled:
-                settled[key] = settle_wheelsets(model, y[m_], speed, float(mu[m_]))
+                settled[key] = (preload_track(model, y[m_], speed, float(mu[m_])) if model.elastic_track is not None
+                                else settle_wheelsets(model, y[m_], speed, float(mu[m_])))
             y[m_] = settled[key]
     return State(y=y, t=np.zeros(n), speed=np.full(n, speed), speed_rate=np.full(n, float(speed_rate)),
                  nadal_timer=np.zeros((n, model.n_wheelsets, 2)), derailed=np.zeros(n, bool),
@@ -609,10 +732,13 @@ def settle_wheelsets(model: Model, y, speed: float, mu: float, tol: float = 1e-1
     import warnings
 
     a = model.arrays
-    nm = model.elastic_wheelset.n_modes
+    nm = 0 if model.elastic_wheelset is None else model.elastic_wheelset.n_modes
     modes = [i for m0 in a.ws_mdof if m0 >= 0 for i in range(m0, m0 + nm)]
-    full = [i for d, m0 in zip(a.ws_dof, a.ws_mdof) if m0 >= 0 for i in (d + 2, d + 3)] + modes
+    # rigid wheelsets too on a ring track (its residual flexibility is in series with the contact)
+    full = [i for d, m0 in zip(a.ws_dof, a.ws_mdof) if m0 >= 0 or a.rt_dof >= 0 for i in (d + 2, d + 3)] + modes
     for idx in (full, modes):
+        if not idx:
+            continue
         y1, ok = _newton_settle(model, y, speed, 1e-9, np.array(idx, dtype=np.int64), tol, max_iter)
         if ok:
             y2, ok = _newton_settle(model, y1, speed, mu, np.array(idx, dtype=np.int64), tol, max_iter)
@@ -621,6 +747,46 @@ def settle_wheelsets(model: Model, y, speed: float, mu: float, tol: float = 1e-1
                   "Newton steps; the run starts from the modes' static deflection with a transient",
                   RuntimeWarning, stacklevel=2)
     return np.array(y, dtype=float)
+
+
+def preload_track(model: Model, y, speed: float, mu: float, n_iter: int = 3):
+    """The state ``y`` (n_y,) on a ring track in static equilibrium: the track's modes in their
+    static deflection under the contact loads (`ModalTrack.static_modes`, the forces of the rail
+    on the wheels reversed, moved to the crowns), the coach lowered with the rails (each
+    wheelset by its crowns' sink, the other bodies by the mean), the wheelsets settled on them
+    (`settle_wheelsets`); ``n_iter`` rounds (the loads barely move: the second round changes
+    the crown heights by < 0.1 µm)."""
+    from rail_env.mbs.bodies import ring_heads
+    from rail_env.mbs.forces.wheel_rail import O_FX, O_FZ, O_YC, generalised_forces
+
+    a, mt = model.arrays, model.elastic_track
+    r0, nk, n_ws = a.rt_dof, mt.n_modes, model.n_wheelsets
+    y = np.array(y, dtype=float)
+    x = np.repeat(a.rt_x0 + y[r0], 2)
+    rails = np.tile([0, 1], n_ws)
+    d = np.zeros((1, n_ws, 2, 4))
+
+    def crown_z(yy):
+        ring_heads(a, yy[None], d, np.zeros_like(d))
+        return d[0, :, :, 2].copy()
+
+    for _ in range(n_iter):
+        Q, W = np.zeros((1, a.n_q)), np.zeros((1, n_ws, 2, N_OUT))
+        generalised_forces(a, y[None], np.array([speed]), np.array([mu]), Q, W)
+        F = -W[0, :, :, O_FX:O_FZ + 1]
+        lever = np.where(W[0, :, :, O_FZ] > 0.0, W[0, :, :, O_YC] - a.rt_crown[None, :], 0.0)
+        loads = np.concatenate([F, (lever * F[..., 2])[..., None]], axis=-1).reshape(-1, 4)
+        z_before = crown_z(y)
+        y[r0 + 1:r0 + 1 + nk] = mt.static_modes(x, rails, loads)
+        dz = crown_z(y) - z_before
+        for i, b in enumerate(model.bodies):
+            if b.kind == RIGID6:
+                y[a.dof[i] + 2] += dz.mean()
+        for j, dw in enumerate(a.ws_dof):
+            y[dw + 2] += dz[j].mean()
+            y[dw + 3] += (dz[j, 0] - dz[j, 1]) / (2.0 * a.rt_crown[0])
+        y = settle_wheelsets(model, y, speed, mu)
+    return y
 
 
 def _newton_settle(model: Model, y, speed: float, mu: float, idx, tol: float, max_iter: int):
@@ -719,4 +885,5 @@ def with_options(model: Model, **changes) -> Model:
     return dataclasses.replace(model, **changes)
 
 
-__all__ = ["Model", "State", "Arrays", "build_model", "static_state", "static_modes", "settle_wheelsets", "reset_members", "N_OUT"]
+__all__ = ["Model", "State", "Arrays", "build_model", "static_state", "static_modes", "settle_wheelsets",
+           "preload_track", "reset_members", "N_OUT"]

@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from rail_env.mbs.bodies import elastic_energy, elastic_forces, gyroscopic
+from rail_env.mbs.bodies import elastic_energy, elastic_forces, gyroscopic, ring_scratch
+from rail_env.mbs.track.coupling import ring_energy, ring_forces
 from rail_env.mbs.forces.actuators import SEMI_ACTIVE, actuator_forces
 from rail_env.mbs.forces.bump_stop import bump_stop_energy, bump_stop_forces
 from rail_env.mbs.forces.friction_yaw import friction_yaw_forces
@@ -23,10 +24,11 @@ from rail_env.mbs.forces.yaw_damper import yaw_damper_energy, yaw_damper_forces
 @njit(cache=True)
 def _work(A):
     """Per-coach scratch tuple: Q (n_q,), wheel (n_ws, 2, N_OUT), branch (n_ws, 2, n_branch, 4),
-    yaw-damper stroke and force (n_yd,), contact scratch (n_branch, 4)."""
+    yaw-damper stroke and force (n_yd,), contact scratch (n_branch, 4), the ring track's
+    scratch (`bodies.ring_scratch`)."""
     n_ws = A.wr_ws.shape[0]
     return (np.zeros(A.n_q), np.zeros((n_ws, 2, N_OUT)), np.zeros((n_ws, 2, A.wr_table.shape[1], 4)),
-            np.zeros(A.n_yd), np.zeros(A.n_yd), np.zeros((A.wr_table.shape[1], 4)))
+            np.zeros(A.n_yd), np.zeros(A.n_yd), np.zeros((A.wr_table.shape[1], 4)), ring_scratch(A))
 
 
 @njit(cache=True, inline="always")
@@ -65,7 +67,7 @@ def rhs_inline(A, y, V, Vdot, u, mu, hq, hw, ydot, w):
     v = y[n:2 * n]
     xd = y[2 * n:2 * n + A.n_yd]
     z = y[2 * n + A.n_yd:]
-    Q, wheel, branch, stroke, force, scr = w
+    Q, wheel, branch, stroke, force, scr, rs = w
     for i in range(n):
         Q[i] = A.gforce[i] - A.xmass[i] * Vdot           # gravity, dead loads, moving frame
     spring_damper_forces(A, q, v, Q)                      # primary, secondary, anti-roll, track
@@ -74,13 +76,16 @@ def rhs_inline(A, y, V, Vdot, u, mu, hq, hw, ydot, w):
     yaw_damper_forces(A, q, v, xd, ydot[2 * n:2 * n + A.n_yd], u, A.act_mode == SEMI_ACTIVE,
                       stroke, force, Q)                   # Maxwell yaw dampers
     actuator_forces(A, u, Q)                              # issue #5 actuators
-    wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr)  # wheel–rail contact
+    wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr, rs)  # wheel–rail contact
     held_corrections(hq, hw, Q, wheel)                    # detailed contact, multirate
     gyroscopic(A, v, Q)                                   # spinning wheelsets
     elastic_forces(A, q, v, Q)                            # elastic wheelsets' modes
+    ring_forces(A, q, v, Q)                               # elastic ring track's modes
     for i in range(n):                                    # M q̈ = Q, M diagonal
         ydot[i] = v[i]
         ydot[n + i] = A.minv[i] * Q[i]
+    if A.rt_dof >= 0:                                     # a ring track's distance: ṡ = V
+        ydot[A.rt_dof] = V
 
 
 @njit(cache=True)
@@ -97,7 +102,7 @@ def energy(A, y):
             e += 0.5 * v[i] * v[i] / A.minv[i]
         e -= A.gforce[i] * q[i]
     e += spring_damper_energy(A, q) + bump_stop_energy(A, q) + wheel_rail_energy(A, q)
-    e += yaw_damper_energy(A, q, y[2 * n:2 * n + A.n_yd]) + elastic_energy(A, q, v)
+    e += yaw_damper_energy(A, q, y[2 * n:2 * n + A.n_yd]) + elastic_energy(A, q, v) + ring_energy(A, q)
     z = y[2 * n + A.n_yd:]
     for i in range(z.shape[0]):
         e += 0.5 * A.fr_par[i, 1] * z[i] * z[i]

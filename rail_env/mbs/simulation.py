@@ -14,7 +14,7 @@ import numpy as np
 
 from rail_env import _validation as v
 from rail_env.mbs.config import MU
-from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_YQ
+from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_YC, O_YQ
 from rail_env.mbs.parameters import passive_hunting_parameters
 from rail_env.units import to_si
 
@@ -60,6 +60,12 @@ class SimulationResult:
     #: elastic wheelsets: (n_t, 4) energy of each wheelset's modes, strain plus kinetic of the
     #: material velocities [J]; None for rigid wheelsets
     modal_energy: np.ndarray = None
+    #: elastic track: (n_t, 4, 2, 3) displacement of the rail under each wheel's contact [m],
+    #: x/y/z in the track frame: the kept modes' crown motion carried to the contact point by the
+    #: head's roll, plus the static correction's under the recorded load; None on the simple track
+    rail_deformation: np.ndarray = None
+    #: elastic track: (n_t,) energy of the track's kept modes, strain plus kinetic [J]
+    track_energy: np.ndarray = None
 
     @property
     def speed_kmh(self) -> np.ndarray:
@@ -105,10 +111,11 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     then the speed falls at ``rate_kmh_s`` [km/h per s], default −5). Unless ``parameters`` are
     given, "hunting" and "run_down" use `passive_hunting_parameters()` (the reference coach
     without yaw dampers, which hunts at 410 km/h) and "centred" the reference coach.
-    model: "rigid" (the simple track of paper Fig. 6, rigid wheelsets: the paper's "rigid" model;
-    with the option ``wheelsets="elastic"`` the wheelsets are elastic on the same track, and the
-    result adds ``wheel_deformation`` and ``modal_energy``); "elastic" (elastic wheelsets on the
-    elastic ring track) waits for the track's coupling (issue #16).
+    model: "rigid" (the simple track of paper Fig. 6, rigid wheelsets: the paper's "rigid" model)
+    or "elastic" (elastic wheelsets on the elastic ring track of paper §2.2: the paper's "elastic"
+    model); the options ``wheelsets`` ("rigid"/"elastic") and ``track_model``
+    ("simple"/"elastic") build any mix. Elastic wheelsets add ``wheel_deformation`` and
+    ``modal_energy`` to the result, the elastic track ``rail_deformation`` and ``track_energy``.
     contact: "fast" or "detailed" (default: the config's, "fast"; "detailed" is integrated, a
     detailed solve every ``detailed_every`` steps, default every 2 ms: `rail_env.mbs.multirate`);
     mu: wheel–rail friction coefficient [-] (default: the parameters' friction_coefficient, 0.3),
@@ -118,21 +125,19 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     config's, 1 ms), ``kick`` [m], ``rate_kmh_s``, ``geometry`` (as `build_model`: a BranchTable,
     "synthetic", or the synthetic table's keywords such as ``{"conicity": 0.2}``), ``model_obj`` (a
     prebuilt Model, overrides the others), and `build_model`'s ``wheelsets``,
-    ``wheelset_max_frequency`` [Hz] and ``elastic_wheelset``.
+    ``wheelset_max_frequency`` [Hz], ``elastic_wheelset``, ``track_model``,
+    ``track_max_frequency`` [Hz] and ``elastic_track``.
     """
     from rail_env.mbs.dynamics import StepOutput, step
     from rail_env.mbs.model import build_model, static_state
 
     v.choice("scenario", scenario, SCENARIOS)
     v.choice("model", model, MODELS)
-    if model == "elastic":
-        raise NotImplementedError("model='elastic' (elastic wheelsets on the elastic ring track) waits for the "
-                                  "track's coupling (issue #16); model='rigid' with wheelsets='elastic' runs elastic "
-                                  "wheelsets on the simple track")
     speed = to_si(v.positive("speed_kmh", speed_kmh), "km/h")
     duration = v.in_range("duration", duration, 0.0, 1e5, low_open=True)
     build = ("parameters", "track", "dt", "creep", "geometry", "fastsim_grid", "detailed_every", "detailed_grid",
-             "config", "wheelsets", "wheelset_max_frequency", "elastic_wheelset")
+             "config", "wheelsets", "wheelset_max_frequency", "elastic_wheelset", "track_model",
+             "track_max_frequency", "elastic_track")
     known = {*build, "output_interval", "kick", "rate_kmh_s", "model_obj"}
     unknown = set(options) - known
     if unknown:
@@ -140,6 +145,9 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
     m = options.get("model_obj")
     if m is None:
         kw = {k: options[k] for k in build if k in options}
+        if model == "elastic":
+            kw.setdefault("wheelsets", "elastic")
+            kw.setdefault("track_model", "elastic")
         if scenario != "centred" and "parameters" not in kw:
             kw["parameters"] = passive_hunting_parameters()
         m = build_model(contact=contact, **kw)
@@ -177,7 +185,7 @@ def simulate(scenario: str = "hunting", *, speed_kmh: float = 410.0, duration: f
         derailed=bool(state.derailed[0]), diverged=bool(state.diverged[0]), reason=state.reasons()[0],
         scenario=scenario, contact=m.contact, dt=m.dt, wall_time=wall,
         info={"model": m, "kick": kick, "seed": seed, "n_sub": n_sub, "mu": float(state.mu[0])},
-        converged=rec["ok"], **_wheelset_deformation(m, Y, W),
+        converged=rec["ok"], **_wheelset_deformation(m, Y, W), **_track_deformation(m, Y, W),
     )
 
 
@@ -203,6 +211,33 @@ def _wheelset_deformation(m, Y, W) -> dict:
         e[:, i] = 0.5 * np.sum(rate ** 2 + (a.ew_omega * q) ** 2, axis=1)
     w[..., 1:] += residual_deformation(m, Y, W)[..., :2]
     return {"wheel_deformation": w, "modal_energy": e}
+
+
+def _track_deformation(m, Y, W) -> dict:
+    """rail_deformation (n_t, n_ws, 2, 3) [m] and track_energy (n_t,) [J] of the elastic track from
+    the recorded states Y (n_t, n_y) and wheel outputs W (n_t, n_ws, 2, N_OUT): the crown's motion
+    (`track.coupling.ring_heads`) at the contact point (the head rigid: roll θ moves it by θ
+    (y_c − y_crown) vertically) plus the residual flexibility's displacement under the wheel's
+    load on the rail, moved to the crown; empty on the simple track."""
+    from rail_env.mbs.track.coupling import ring_heads
+
+    mt = m.elastic_track
+    if mt is None:
+        return {}
+    a, n = m.arrays, m.n_q
+    d = np.zeros((Y.shape[0], m.n_wheelsets, 2, 4))
+    ring_heads(a, np.ascontiguousarray(Y), d, np.zeros_like(d))
+    lever = np.where(W[..., O_FZ] > 0.0, W[..., O_YC] - a.rt_crown, 0.0)  # contact from the crown
+    load = np.concatenate([-W[..., O_FX:O_FZ + 1], (-lever * W[..., O_FZ])[..., None]], axis=-1)
+    x = a.rt_x0[None, :] + Y[:, a.rt_dof, None]  # (n_t, n_ws)
+    for s in range(2):
+        R = np.array([[mt.residual_at(xi, s) for xi in row] for row in x])  # (n_t, n_ws, 4, 4)
+        d[:, :, s] += np.einsum("tiab,tib->tia", R, load[:, :, s])
+    out = d[..., :3].copy()
+    out[..., 2] += d[..., 3] * lever
+    q = Y[:, a.rt_dof + 1:a.rt_dof + 1 + mt.n_modes]
+    qd = Y[:, n + a.rt_dof + 1:n + a.rt_dof + 1 + mt.n_modes]
+    return {"rail_deformation": out, "track_energy": 0.5 * np.sum(qd ** 2 + mt.omega ** 2 * q ** 2, axis=1)}
 
 
 def _record_compiled(m, state, n_t: int, n_sub: int) -> dict:

@@ -43,8 +43,8 @@ def test_unknown_choices_list_the_allowed_values():
         rail_env.simulate("zigzag", duration=0.1)
     with pytest.raises(ValueError, match="options"):
         rail_env.simulate("centred", duration=0.1, colour="red")
-    with pytest.raises(NotImplementedError, match="ring track"):
-        rail_env.simulate("hunting", model="elastic", duration=0.1)
+    with pytest.raises(ValueError, match="model"):
+        rail_env.simulate("hunting", model="plastic", duration=0.1)
 
 
 def test_derived_quantities_follow_replaced_values():

@@ -28,7 +28,7 @@ kept.
 Creepages of the wheel relative to the rail at the point (lever L = F_LEVER, radius r), in the
 wheel's yawed frame, then into the contact plane:
 
-    ξ = (V + ẋ − σ L ψ̇ − (r + Δr) χ̇)/V
+    ξ = (V + ẋ − σ L ψ̇ − (r + Δr) χ̇ − ẋ_t)/V
     η = [σ(ẏ + r φ̇ − V ψ − ẏ_t) cos γ + (ż + σ L φ̇ − ż_t − σ ℓ φ̇_t) sin γ]/V,   ℓ = L + u
     φ = (−χ̇ sin γ_c + σ ψ̇ cos γ_c)/V
 
@@ -47,7 +47,8 @@ from numba import njit
 
 from rail_env.contact.table import (F_ANGLE, F_GAP, F_ID, F_LEVER, F_RADIUS, F_ROLL, F_VALID, F_YAW2,
                                     INVALID_GAP, N_FIELDS)
-from rail_env.mbs.bodies import apply_rail_reaction, apply_wheel_wrench, contact_compliance, rail_frame, wheel_frame
+from rail_env.mbs.bodies import (apply_rail_reaction, apply_wheel_wrench, contact_compliance, rail_compliance,
+                                 rail_frame, ring_apply, ring_prepare, ring_scratch, wheel_frame)
 from rail_env.mbs.forces.creep import creep_forces
 from rail_env.mbs.forces.wheel_rail_table import (N_FAST_FIELDS, X_A1, X_B1, X_C11, X_C22, X_C23, X_C33, X_COS,
                                                   X_COS_C, X_D1, X_DR, X_EXP, X_KSPIN, X_KV, X_N13, X_P1, X_SIN,
@@ -207,13 +208,15 @@ def series_overlap(tab, i1, w1, k, dv0, cv):
 
 
 @njit(cache=True, inline="always")
-def _flexible_overlap(A, tab, i1, w1, k, i, s, sig, L, r, ca, sa, dv):
-    """The Hertz overlap of a patch at (σL, −r) with normal (−σ sin γ, cos γ) on a flexible wheel:
-    the static correction's displacement d_n along the normal lowers the vertical overlap by
-    d_n/cos γ, and its compliance c_n per unit N = N_v/cos γ lies in series as c_n/cos²γ per
-    unit N_v (`bodies.contact_compliance`). Returns (δ_v, c_v): the overlap (dv itself for a rigid
-    wheel; ≤ 0: no contact) and the series compliance per unit N_v [m/N] (0 for a rigid wheel)."""
+def _flexible_overlap(A, q, tab, i1, w1, k, i, s, sig, L, ell, r, ca, sa, dv):
+    """The Hertz overlap of a patch at (σL, −r) with normal (−σ sin γ, cos γ) on a flexible wheel
+    or rail: the static correction's displacement d_n along the normal lowers the vertical
+    overlap by d_n/cos γ, and its compliance c_n per unit N = N_v/cos γ — the wheel's
+    (`bodies.contact_compliance`) plus the rail's at (σℓ, 0) (`bodies.rail_compliance`) — lies in
+    series as c_n/cos²γ per unit N_v. Returns (δ_v, c_v): the overlap (dv itself for rigid bodies;
+    ≤ 0: no contact) and the series compliance per unit N_v [m/N] (0 for rigid bodies)."""
     cn, dn = contact_compliance(A, i, s, sig * L, -r, -sig * sa, ca)
+    cn += rail_compliance(A, q, i, s, sig * ell, 0.0, -sig * sa, ca)
     if cn <= 0.0:
         return dv, 0.0
     cv = cn / (ca * ca)
@@ -241,10 +244,10 @@ def normal_contact(tab, i1, w1, k, dv):
 def creepages(tab, i1, w1, k, sig, V, wv, L, ell, r, ca, sa, psiw, tv):
     """Stage "creepage": (ξ, η, φ) of the wheel relative to the rail at the point of branch k
     (lever L, ℓ = L + u on the rail; module docstring), at the patch centre's rolling radius and
-    plane angle; wv = (ẋ, ẏ, ż, φ̇, χ̇, ψ̇) of the wheel's frame, tv = (ẏ_t, ż_t, φ̇_t) of the rail's."""
+    plane angle; wv = (ẋ, ẏ, ż, φ̇, χ̇, ψ̇) of the wheel's frame, tv = (ẋ_t, ẏ_t, ż_t, φ̇_t) of the rail's."""
     chid, psid = wv[4], wv[5]
-    ytd, ztd, phitd = tv
-    vx = V + wv[0] - sig * L * psid - (r + _f(tab, i1, w1, k, X_DR)) * chid
+    xtd, ytd, ztd, phitd = tv
+    vx = V + wv[0] - sig * L * psid - (r + _f(tab, i1, w1, k, X_DR)) * chid - xtd
     vy = wv[1] + r * wv[3] - V * psiw - ytd
     vz = wv[2] + sig * L * wv[3] - ztd - sig * ell * phitd
     xi = vx / V
@@ -262,7 +265,7 @@ def creep_law(A, tab, i1, w1, k, a, b, xi, eta, phi, N, mu, V, sa):
 
 
 @njit(cache=True, inline="always")
-def assemble(A, Q, i, s, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz, yaw_moment):
+def assemble(A, Q, i, s, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz, yaw_moment, q, rs):
     """Stage "assembly": the patch's forces from the contact frame to side-local (ℓ, z) to the
     track frame (tangential part yawed by ψ), applied to wheel s of wheelset i at (0, σL, −r) from
     its centre and, reversed, to the rail at (σℓ, 0) from the track body's reference
@@ -276,12 +279,12 @@ def assemble(A, Q, i, s, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz, yaw_moment
     lev = sig * L
     apply_wheel_wrench(A, Q, i, s, 0.0, lev, -r, fx, fy, fz, lev * fz + r * fy, -r * fx - Mz * sa,
                        -lev * fx + sig * Mz * ca + yaw_moment)
-    apply_rail_reaction(A, Q, i, s, sig * ell, 0.0, fy, fz)
+    apply_rail_reaction(A, Q, i, s, sig * ell, 0.0, fx, fy, fz, q, rs)
     return fx, fy, fz
 
 
 @njit(cache=True, inline="always")
-def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
+def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr, rs):
     """Add the wheel–rail forces of all wheelsets into Q (n_q,).
 
     V: running speed [m/s]; mu: friction coefficient [-]. Writes per wheel (n_ws, 2, N_OUT) into ``out``: force of the rail on
@@ -290,16 +293,18 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
     (tangential) force on the wheel in the track frame [N], the lateral position of the heaviest
     patch in the track frame (from the centre line, y left) [m]; per branch
     (n_ws, 2, n_branch, 4): N [N], a, b [m], p0 [Pa] into ``branch_out``; scr (n_branch, 4)
-    scratch. Stages per wheel: pose, geometry (the branches' gaps), then per touching patch
-    normal, creepage, creep law, assembly.
+    scratch; rs the ring track's scratch (`bodies.ring_scratch`). Stages per wheel: pose,
+    geometry (the branches' gaps), then per touching patch normal, creepage, creep law,
+    assembly; a ring track's rail coordinates before and its modal forces after all wheels.
     """
     tab = A.wr_table
     nb = tab.shape[1]
+    ring_prepare(A, q, v, rs)
     for i in range(A.wr_ws.shape[0]):
         for s in range(2):
             sig = 1.0 if s == 0 else -1.0
             ws, wv = wheel_frame(A, q, v, i, s)
-            tr, tv = rail_frame(A, q, v, i, s)
+            tr, tv = rail_frame(A, q, v, i, s, rs)
             psiw = ws[3]
             u, phl, psl, zrel = side_pose(sig, A.wr_r0, ws, tr)
             fx_t = 0.0
@@ -327,15 +332,15 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
                 ca = _f(tab, i1, w1, k, X_COS)
                 sa = _f(tab, i1, w1, k, X_SIN)
                 ell = L + u
-                if A.ws_mdof[i] >= 0:  # a flexible wheel's static correction
-                    dv = _flexible_overlap(A, tab, i1, w1, k, i, s, sig, L, r, ca, sa, dv)[0]
+                if A.ws_mdof[i] >= 0 or A.rt_dof >= 0:  # a flexible wheel's or rail's static correction
+                    dv = _flexible_overlap(A, q, tab, i1, w1, k, i, s, sig, L, ell, r, ca, sa, dv)[0]
                     if dv <= 0.0:
                         continue
                 Nv, N, a, b, p0 = normal_contact(tab, i1, w1, k, dv)
                 xi, eta, phi = creepages(tab, i1, w1, k, sig, V, wv, L, ell, r, ca, sa, psiw, tv)
                 Fx, Fy, Mz, P = creep_law(A, tab, i1, w1, k, a, b, xi, eta, phi, N, mu, V, sa)
                 fx, fy, fz = assemble(A, Q, i, s, sig, L, ell, r, ca, sa, psiw, N, Fx, Fy, Mz,
-                                      2.0 * Nv * _f(tab, i1, w1, k, F_YAW2) * psiw)
+                                      2.0 * Nv * _f(tab, i1, w1, k, F_YAW2) * psiw, q, rs)
                 fx_t += fx
                 tx_t += fx
                 ty_t += sig * Fy * ca + psiw * Fx
@@ -372,6 +377,7 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr):
             o[O_TY] = ty_t
             o[O_TZ] = tz_t
             o[O_YC] = ycb
+    ring_apply(A, rs, q, Q)
 
 
 @njit(cache=True)
@@ -383,9 +389,10 @@ def generalised_forces(A, Y, speed, mu, Q, W):
     nb = A.wr_table.shape[1]
     branch = np.zeros((A.wr_ws.shape[0], 2, nb, 4))
     scr = np.zeros((nb, 4))
+    rs = ring_scratch(A)
     for m in range(Y.shape[0]):
         Q[m, :] = 0.0
-        wheel_rail_forces(A, Y[m, :n_q], Y[m, n_q:2 * n_q], speed[m], mu[m], Q[m], W[m], branch, scr)
+        wheel_rail_forces(A, Y[m, :n_q], Y[m, n_q:2 * n_q], speed[m], mu[m], Q[m], W[m], branch, scr, rs)
 
 
 @njit(cache=True)
@@ -396,11 +403,13 @@ def wheel_rail_energy(A, q):
     n_u = tab.shape[0]
     nb = tab.shape[1]
     b = np.zeros((nb, 4))
+    rs = ring_scratch(A)
+    ring_prepare(A, q, q, rs)
     e = 0.0
     for i in range(A.wr_ws.shape[0]):
         for s in range(2):
             ws = wheel_frame(A, q, q, i, s)[0]  # (poses only)
-            tr = rail_frame(A, q, q, i, s)[0]
+            tr = rail_frame(A, q, q, i, s, rs)[0]
             u, phl, psl, zrel = side_pose(1.0 if s == 0 else -1.0, A.wr_r0, ws, tr)
             _scan(tab, A.wr_u0, A.wr_du, u, phl, psl, zrel, b)
             for k in range(nb):
@@ -408,8 +417,9 @@ def wheel_rail_energy(A, q):
                     ok, i1, w1, gap = _branch_gap(tab, n_u, A.wr_u0, A.wr_du, u, phl, psl, zrel, k)
                     dv = -gap
                     cv = 0.0
-                    if A.ws_mdof[i] >= 0:  # the static correction's series compliance stores ½ c_v N_v²
-                        dv, cv = _flexible_overlap(A, tab, i1, w1, k, i, s, 1.0 - 2.0 * s, _f(tab, i1, w1, k, F_LEVER),
+                    if A.ws_mdof[i] >= 0 or A.rt_dof >= 0:  # the static correction's series compliance stores ½ c_v N_v²
+                        lev = _f(tab, i1, w1, k, F_LEVER)
+                        dv, cv = _flexible_overlap(A, q, tab, i1, w1, k, i, s, 1.0 - 2.0 * s, lev, lev + u,
                                                    _f(tab, i1, w1, k, F_RADIUS), _f(tab, i1, w1, k, X_COS),
                                                    _f(tab, i1, w1, k, X_SIN), dv)
                         if dv <= 0.0:

@@ -20,7 +20,8 @@ import numpy as np
 from numba import njit
 
 from rail_env.contact._geometry_kernels import C_R0
-from rail_env.mbs.bodies import apply_rail_reaction, apply_wheel_wrench, rail_frame, wheel_frame
+from rail_env.mbs.bodies import (apply_rail_reaction, apply_wheel_wrench, rail_frame, ring_apply, ring_prepare,
+                                 ring_scratch, wheel_frame)
 from rail_env.mbs.forces.wheel_rail import (N_OUT, O_FX, O_FY, O_FZ, O_N, O_NCONTACT, O_P, O_PMAX, O_TX,
                                             O_TZ, O_YC, O_YQ)
 
@@ -62,7 +63,37 @@ def pose_velocity(model, Y, speed, loads=None):
     _pose_velocity(a, Y, np.broadcast_to(np.asarray(speed, dtype=float), (n,)).copy(), pose, vel)
     if model.elastic_wheelset is not None:
         pose[..., :3] += static_correction_pose(model, Y, loads)
+    if model.elastic_track is not None:
+        pose[..., :3] += rail_correction_pose(model, Y, loads)
     return pose, vel
+
+
+def rail_correction_pose(model, Y, loads=None) -> np.ndarray:
+    """(n, n_ws, 2, 3) change (y, z, roll) [m, m, rad] of each wheel's pose relative to its rail by
+    the elastic track's static correction: the rail frame (`bodies.rail_frame`) moved by the
+    residual flexibility's crown displacement (`track.modal`) under the wheel's load on the rail
+    — from ``loads`` (n, n_ws, 2, N_OUT), the fast element's outputs at the states Y (n, n_y), or
+    the static wheel load (None) — so the detailed contact sees the same series compliance as
+    the fast element (`bodies.rail_compliance`)."""
+    a, mt = model.arrays, model.elastic_track
+    Y = np.atleast_2d(Y)
+    n, n_ws = Y.shape[0], model.n_wheelsets
+    if loads is None:
+        loads = np.zeros((n, n_ws, 2, N_OUT))
+        loads[..., O_FZ] = model.static_wheel_load
+        loads[..., O_YC] = a.rt_crown
+    lever = np.where(loads[..., O_FZ] > 0.0, loads[..., O_YC] - a.rt_crown, 0.0)
+    L = np.concatenate([-loads[..., O_FX:O_FZ + 1], (-lever * loads[..., O_FZ])[..., None]], axis=-1)
+    out = np.zeros((n, n_ws, 2, 3))
+    r0 = a.wr_r0
+    for m in range(n):
+        for i in range(n_ws):
+            x = a.rt_x0[i] + Y[m, a.rt_dof]
+            for s in range(2):
+                u = mt.residual_at(x, s) @ L[m, i, s]  # crown (u_x, u_y, u_z, θ)
+                dy, dz, dphi = u[1], u[2] - a.rt_crown[s] * u[3], u[3]  # the rail frame's change
+                out[m, i, s] = (-dy + r0 * dphi, -dz, -dphi)
+    return out
 
 
 def static_correction_pose(model, Y=None, loads=None) -> np.ndarray:
@@ -115,23 +146,29 @@ def residual_deformation(model, Y=None, loads=None) -> np.ndarray:
 @njit(cache=True)
 def _pose_velocity(A, Y, speed, pose, vel):
     n_q = A.n_q
+    rs = ring_scratch(A)
     for m in range(Y.shape[0]):
         q = Y[m, :n_q]
         v = Y[m, n_q:2 * n_q]
+        ring_prepare(A, q, v, rs)
         for i in range(A.ws_dof.shape[0]):
             for s in range(2):  # a rigid wheelset's two wheels share the axle frame
                 ws, wv = wheel_frame(A, q, v, i, s)
-                tr, tv = rail_frame(A, q, v, i, s)
+                tr, tv = rail_frame(A, q, v, i, s, rs)
                 p = pose[m, i, s]
                 p[0] = ws[0] - tr[0] + A.wr_r0 * tr[2]
                 p[1] = ws[1] - tr[1]
                 p[2] = ws[2] - tr[2]
                 p[3] = ws[3]
                 w = vel[m, i, s]
-                w[0] = speed[m] + wv[0]
-                w[1] = wv[1] - tv[0]
-                w[2] = wv[2] - tv[1]
-                w[3] = wv[3] - tv[2]
+                # the element's lateral slip is ẏ + r_0 × (relative roll rate) (`creepage`), but
+                # the rail's roll about its top does not move the rail's material laterally
+                # there: + r_0 φ̇_t keeps its slip the fast element's ẏ + r_0 φ̇ − ẏ_t (and
+                # makes w[1] the rate of p[0]); a ring track's head rolls fast
+                w[0] = speed[m] + wv[0] - tv[0]
+                w[1] = wv[1] - tv[1] + A.wr_r0 * tv[3]
+                w[2] = wv[2] - tv[2]
+                w[3] = wv[3] - tv[3]
                 w[4] = wv[5]
                 w[5] = wv[4]
 
@@ -145,7 +182,7 @@ def evaluate_detailed(model, y, speed, grid=None, mu=None):
     el = element(model, 1, grid)
     Y = np.ascontiguousarray(np.asarray(y, dtype=float)[None, :])
     loads = None
-    if model.elastic_wheelset is not None:  # the static correction under the fast element's loads
+    if model.elastic_wheelset is not None or model.elastic_track is not None:  # static corrections under the fast loads
         from rail_env.mbs.forces.wheel_rail import generalised_forces as fast_forces
 
         Q, loads = np.zeros((1, model.n_q)), np.zeros((1, model.n_wheelsets, 2, N_OUT))
@@ -158,13 +195,15 @@ def evaluate_detailed(model, y, speed, grid=None, mu=None):
 
 @njit(cache=True)
 def _assemble(A, Y, r0, pose, force, moment, ref, creep, power, pmax, normal, patches, Q, W):
+    rs = ring_scratch(A)
     for m in range(Y.shape[0]):
         Q[m, :] = 0.0
         q = Y[m, :A.n_q]
+        ring_prepare(A, q, q, rs)
         for i in range(A.ws_dof.shape[0]):
             for s in range(2):
                 sig = 1.0 if s == 0 else -1.0
-                tr = rail_frame(A, q, q, i, s)[0]
+                tr = rail_frame(A, q, q, i, s, rs)[0]
                 yt = tr[0]
                 F = force[m, i, s]
                 R = ref[m, i, s]  # relative to the track body's reference
@@ -177,7 +216,7 @@ def _assemble(A, Y, r0, pose, force, moment, ref, creep, power, pmax, normal, pa
                 lz = R[2] - (r0 + (q[d + 2] - tr[1]))
                 apply_wheel_wrench(A, Q[m], i, s, lx, ly, lz, F[0], F[1], F[2], M[0] + ly * F[2] - lz * F[1],
                                    M[1] + lz * F[0] - lx * F[2], M[2] + lx * F[1] - ly * F[0])
-                apply_rail_reaction(A, Q[m], i, s, R[1], R[2], F[1], F[2])
+                apply_rail_reaction(A, Q[m], i, s, R[1], R[2], F[0], F[1], F[2], q, rs)
                 w = W[m, i, s]
                 w[O_FX] = F[0]
                 w[O_FY] = F[1]
@@ -191,6 +230,7 @@ def _assemble(A, Y, r0, pose, force, moment, ref, creep, power, pmax, normal, pa
                 w[O_TZ] = creep[m, i, s, 2]
                 w[O_YC] = yt + R[1] if patches[m, i, s] > 0 else 0.0
                 w[O_NCONTACT] = patches[m, i, s]
+        ring_apply(A, rs, q, Q[m])
 
 
 def generalised_forces(model, Y, pose, o):
