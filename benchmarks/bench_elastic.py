@@ -41,7 +41,7 @@ def _stage_rows(m, label="elastic wheelsets") -> list[Row]:
     load = _load()
     return [Row(f"{label}, stage: {name}" + (" (one evaluation)" if name != "RK4 step with monitors" else ""),
                 sec, sec, sec, ratio=sec / total, note=f"ratio = share of one right-hand side; {load}")
-            for name, sec in t.items()]
+            for name, sec in t.items() if m.elastic_track is not None or "ring track" not in name]
 
 
 def _detailed_rows() -> list[Row]:

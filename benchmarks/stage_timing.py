@@ -19,7 +19,7 @@ from rail_env.mbs.forces.actuators import SEMI_ACTIVE, actuator_forces
 from rail_env.mbs.forces.bump_stop import bump_stop_forces
 from rail_env.mbs.forces.friction_yaw import friction_yaw_forces, project
 from rail_env.mbs.forces.spring_damper import spring_damper_forces
-from rail_env.mbs.forces.wheel_rail import side_pose, wheel_rail_forces
+from rail_env.mbs.forces.wheel_rail import contact_forces, side_pose
 from rail_env.mbs.forces.yaw_damper import yaw_damper_forces
 from rail_env.mbs.integrators import Members, Outputs, _advance_one, _scratch
 from rail_env.mbs.monitors import derailment, divergence, nadal_limit
@@ -68,7 +68,7 @@ def _loop(which, reps, A, y, V, u, mu, hq, hw, ydot, w, timer, flags):
         elif which == 4:
             actuator_forces(A, u, Q)
         elif which == 5:
-            wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr, rs)
+            contact_forces(A, q, v, V, mu, Q, wheel, branch, scr, rs)
         elif which == 6:
             held_corrections(hq, hw, Q, wheel)
         elif which == 7:

@@ -70,11 +70,15 @@ def test_quantities_take_units_and_one_default_unit_per_kind(capsys):
     assert "quantity in km/h" in capsys.readouterr().err
 
 
-def test_simulate_runs_elastic_wheelsets(capsys):
+def test_simulate_runs_the_elastic_models(capsys):
     assert main(["simulate", "--scenario", "centred", "--speed", "200", "--duration", "0.05",
                  "--wheelsets", "elastic"]) == 0
     out = capsys.readouterr().out
-    assert "elastic wheelsets: largest wheel deformation" in out
+    assert "elastic wheelsets: largest wheel deformation" in out and "elastic track" not in out
+    assert main(["simulate", "--scenario", "centred", "--speed", "200", "--duration", "0.05",
+                 "--wheelsets", "elastic", "--track", "elastic"]) == 0
+    out = capsys.readouterr().out
+    assert "elastic wheelsets: largest wheel deformation" in out and "elastic track: largest rail deformation" in out
 
 
 def test_warmup_runs_the_first_run_work(capsys):

@@ -424,13 +424,13 @@ def rail_frame(A, q, v, i, s, rs):
     frame that moves rail s's crown (at y_c) by the rail head's motion at the contact, rotating
     it by the head's roll about the crown — (u_y, u_z − y_c θ, θ) and the material rates, ẋ
     the rail's longitudinal velocity (rs: `ring_prepare` has run)."""
-    b = A.wr_track[i]
-    if b < 0:
-        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
-    if A.kind[b] == RING:
+    if A.rt_dof >= 0:  # (a ring track carries all wheelsets: a scalar test, not the body's kind)
         d, w = ring_head(A, rs, q, i, s)
         yc = A.rt_crown[s]
         return (d[1], d[2] - yc * d[3], d[3]), (w[0], w[1], w[2] - yc * w[3], w[3])
+    b = A.wr_track[i]
+    if b < 0:
+        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
     d = A.dof[b]
     return (q[d], q[d + 1], q[d + 2]), (0.0, v[d], v[d + 1], v[d + 2])
 
@@ -491,11 +491,11 @@ def apply_rail_reaction(A, Q, i, s, ly, lz, fx, fy, fz, q, rs):
     axis at the rail tops; TRACK3 takes y, z and roll, not x). RING: the load on rail s at the
     contact position (coordinates q), moved to the crown with its moment, into the rail-mode
     loads of rs (`ring_apply` maps them). Rigid ground takes nothing."""
+    if A.rt_dof >= 0:
+        ring_load(A, rs, i, s, -fx, -fy, -fz, -((ly - A.rt_crown[s]) * fz - lz * fy))
+        return
     b = A.wr_track[i]
     if b < 0:
-        return
-    if A.kind[b] == RING:
-        ring_load(A, rs, i, s, -fx, -fy, -fz, -((ly - A.rt_crown[s]) * fz - lz * fy))
         return
     d = A.dof[b]
     Q[d] -= fy

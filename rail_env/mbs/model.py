@@ -178,6 +178,12 @@ class Model:
         return float(a.wr_table[i0, int(np.argmin(gaps)), F_RADIUS])
 
     @property
+    def bearing_load(self) -> float:
+        """Static vertical load on each journal bearing [N]: the primary springs' preload that,
+        with half the wheelset's weight, balances the wheel load."""
+        return _bearing_load(self.static_wheel_load, self.parameters)
+
+    @property
     def n_wheelsets(self) -> int:
         return len(self.topology.wheelsets)
 
@@ -416,7 +422,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                 nadal_tan=math.tan(amax), nadal_time=0.05, u_climb=u0 + (table.shape[0] - 1) * du - du,
                 wr_merge=merge_distance, creep_rate=_creep_rate(table, u0, du, wheel_load, material, p, ews, mtrack))
     arrs.update(_elastic_arrays(ews, [modal_dof.get(int(i), -1) for i in ws], static_correction, wheel_load,
-                                wheel_load - 0.5 * p.wheelset_mass * GRAVITY))
+                                _bearing_load(wheel_load, p)))
     arrs.update(_ring_arrays(mtrack, int(dof[ring[0]]) if ring else -1,
                              [topo.bodies[i].position[0] for i in ws], static_correction))
     arrays = Arrays(**arrs)
@@ -430,6 +436,11 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
                  detailed_every=detailed_every, detailed_grid=detailed_grid, detailed_tol=detailed_tol,
                  config=cfg, elastic_wheelset=ews, elastic_track=mtrack,
                  static_penetration=pen)
+
+
+def _bearing_load(wheel_load: float, p: VehicleParameters) -> float:
+    """The journal bearing's static load [N] (`Model.bearing_load`)."""
+    return wheel_load - 0.5 * p.wheelset_mass * GRAVITY
 
 
 def _creep_rate(table, u0, du, wheel_load, material, p, ews=None, mtrack=None) -> float:
@@ -712,7 +723,7 @@ def static_modes(model: Model, chi_dot: float) -> np.ndarray:
     nil), spinning at ``chi_dot`` [rad/s]: K(χ̇) q* = f + χ̇² f_c."""
     ews = model.elastic_wheelset
     q0 = model.static_wheel_load
-    F = ews.static_loads(q0, q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY)
+    F = ews.static_loads(q0, model.bearing_load)
     _, _, K = ews.system_matrices(chi_dot)
     fc = ews.centrifugal_load if ews.gyroscopic else 0.0
     return np.linalg.solve(K, ews.coupling_matrix.T @ F + chi_dot ** 2 * fc)

@@ -17,7 +17,7 @@ from rail_env.mbs.forces.actuators import SEMI_ACTIVE, actuator_forces
 from rail_env.mbs.forces.bump_stop import bump_stop_energy, bump_stop_forces
 from rail_env.mbs.forces.friction_yaw import friction_yaw_forces
 from rail_env.mbs.forces.spring_damper import spring_damper_energy, spring_damper_forces
-from rail_env.mbs.forces.wheel_rail import N_OUT, wheel_rail_energy, wheel_rail_forces
+from rail_env.mbs.forces.wheel_rail import N_OUT, contact_forces, wheel_rail_energy
 from rail_env.mbs.forces.yaw_damper import yaw_damper_energy, yaw_damper_forces
 
 
@@ -76,7 +76,7 @@ def rhs_inline(A, y, V, Vdot, u, mu, hq, hw, ydot, w):
     yaw_damper_forces(A, q, v, xd, ydot[2 * n:2 * n + A.n_yd], u, A.act_mode == SEMI_ACTIVE,
                       stroke, force, Q)                   # Maxwell yaw dampers
     actuator_forces(A, u, Q)                              # issue #5 actuators
-    wheel_rail_forces(A, q, v, V, mu, Q, wheel, branch, scr, rs)  # wheel–rail contact
+    contact_forces(A, q, v, V, mu, Q, wheel, branch, scr, rs)  # wheel–rail contact (and a ring track's load)
     held_corrections(hq, hw, Q, wheel)                    # detailed contact, multirate
     gyroscopic(A, v, Q)                                   # spinning wheelsets
     elastic_forces(A, q, v, Q)                            # elastic wheelsets' modes

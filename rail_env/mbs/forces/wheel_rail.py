@@ -293,13 +293,13 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr, rs):
     (tangential) force on the wheel in the track frame [N], the lateral position of the heaviest
     patch in the track frame (from the centre line, y left) [m]; per branch
     (n_ws, 2, n_branch, 4): N [N], a, b [m], p0 [Pa] into ``branch_out``; scr (n_branch, 4)
-    scratch; rs the ring track's scratch (`bodies.ring_scratch`). Stages per wheel: pose,
-    geometry (the branches' gaps), then per touching patch normal, creepage, creep law,
-    assembly; a ring track's rail coordinates before and its modal forces after all wheels.
+    scratch; rs the ring track's scratch (`bodies.ring_scratch`; `bodies.ring_prepare` has run,
+    and `bodies.ring_apply` maps the rails' loads after: `contact_forces`). Stages per wheel:
+    pose, geometry (the branches' gaps), then per touching patch normal, creepage, creep law,
+    assembly.
     """
     tab = A.wr_table
     nb = tab.shape[1]
-    ring_prepare(A, q, v, rs)
     for i in range(A.wr_ws.shape[0]):
         for s in range(2):
             sig = 1.0 if s == 0 else -1.0
@@ -377,6 +377,16 @@ def wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr, rs):
             o[O_TY] = ty_t
             o[O_TZ] = tz_t
             o[O_YC] = ycb
+
+
+@njit(cache=True, inline="always")
+def contact_forces(A, q, v, V, mu, Q, out, branch_out, scr, rs):
+    """`wheel_rail_forces` with a ring track's stages around it: its rail coordinates before
+    (`bodies.ring_prepare`) and the rails' loads to its modes after (`bodies.ring_apply`); each
+    is a no-op without a ring track. (Kept out of the wheel loop: inside it, the ring's calls
+    cost the rigid coach's element 5 % by their mere presence: 1.61 against 1.53 µs, measured.)"""
+    ring_prepare(A, q, v, rs)
+    wheel_rail_forces(A, q, v, V, mu, Q, out, branch_out, scr, rs)
     ring_apply(A, rs, q, Q)
 
 
@@ -392,7 +402,7 @@ def generalised_forces(A, Y, speed, mu, Q, W):
     rs = ring_scratch(A)
     for m in range(Y.shape[0]):
         Q[m, :] = 0.0
-        wheel_rail_forces(A, Y[m, :n_q], Y[m, n_q:2 * n_q], speed[m], mu[m], Q[m], W[m], branch, scr, rs)
+        contact_forces(A, Y[m, :n_q], Y[m, n_q:2 * n_q], speed[m], mu[m], Q[m], W[m], branch, scr, rs)
 
 
 @njit(cache=True)

@@ -116,30 +116,25 @@ def residual_deformation(model, Y=None, loads=None) -> np.ndarray:
     under the wheel's own contact load as it is — from ``loads`` (n, n_ws, 2, N_OUT), the fast
     element's outputs at the states Y (n, n_y): lateral and vertical force and their moment about
     the node — and the other coupling loads at their static values (`ElasticWheelset.static_loads`),
-    as the fast element's correction (`bodies.contact_compliance`); with ``loads`` None all static
-    ((1, 1, 2, 3)). Zeros without the static correction."""
-    from rail_env.constants import GRAVITY
-
-    a, ews = model.arrays, model.elastic_wheelset
+    as the fast element's correction (`bodies.contact_compliance`, the same model arrays: the
+    node's residual flexibility ``ew_res`` under its own load plus ``ew_res_static``, the other
+    loads' share); with ``loads`` None all static ((1, 1, 2, 3)). Zeros without the correction."""
+    a = model.arrays
     shape = (1, 1) if loads is None else loads.shape[:2]
     out = np.zeros(shape + (2, 3))
-    if ews is None or not np.any(a.ew_res):
+    if model.elastic_wheelset is None or not np.any(a.ew_res):
         return out
-    q0 = model.static_wheel_load
-    F0 = ews.static_loads(q0, q0 - 0.5 * model.parameters.wheelset_mass * GRAVITY)
-    names = ews.coupling_coordinates
-    R = ews.residual_flexibility
     bc = a.ew_node[1]
-    for s, side in enumerate(("left", "right")):
-        sig = 1.0 - 2.0 * s
-        iy, iz, ir = (names.index(f"wheel_rail_{side}.{c}") for c in ("y", "z", "roll"))
-        F = np.broadcast_to(F0, shape + F0.shape).copy()
-        if loads is not None:
+    for s in range(2):
+        own = np.zeros(shape + (3,))  # (F_y, F_z, M_x about the node) of the wheel's contact
+        if loads is None:
+            own[..., 1] = model.static_wheel_load
+        else:
             fy, fz = loads[..., s, O_FY], loads[..., s, O_FZ]
             y_ws = np.atleast_2d(Y)[:, a.ws_dof + 1]  # O_YC is from the centre line, as the wheelset's y
-            dy = np.where(fz > 0.0, loads[..., s, O_YC] - y_ws - sig * bc, 0.0)  # contact from the node
-            F[..., iy], F[..., iz], F[..., ir] = fy, fz, dy * fz
-        out[..., s, :] = F @ R[[iy, iz, ir]].T
+            dy = np.where(fz > 0.0, loads[..., s, O_YC] - y_ws - (1.0 - 2.0 * s) * bc, 0.0)  # from the node
+            own[..., 0], own[..., 1], own[..., 2] = fy, fz, dy * fz
+        out[..., s, :] = a.ew_res_static[s] + own @ a.ew_res[s].T
     return out
 
 
