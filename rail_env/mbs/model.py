@@ -765,8 +765,8 @@ def preload_track(model: Model, y, speed: float, mu: float, n_iter: int = 3):
     static deflection under the contact loads (`ModalTrack.static_modes`, the forces of the rail
     on the wheels reversed, moved to the crowns), the coach lowered with the rails (each
     wheelset by its crowns' sink, the other bodies by the mean), the wheelsets settled on them
-    (`settle_wheelsets`); ``n_iter`` rounds (the loads barely move: the second round changes
-    the crown heights by < 0.1 µm)."""
+    (`settle_wheelsets`); ``n_iter`` rounds of that fixed point (the test of the static
+    receptance checks the result against the assembled track's K q = Q)."""
     from rail_env.mbs.bodies import ring_heads
     from rail_env.mbs.forces.wheel_rail import O_FX, O_FZ, O_YC, generalised_forces
 

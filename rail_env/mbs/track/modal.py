@@ -10,7 +10,7 @@ the stiffness is diagonal, so a cut-off at ω·dt ≤ 2 (637 Hz at 0.5 ms, as fo
 modes) makes the whole track explicit-stable; the damping Φᵀ C_b Φ stays a full (small) matrix
 per block (pads and ballast damp non-proportionally: off-diagonal terms up to 85 % of the
 diagonal, measured). What the cut modes carried statically — the rail head's local bending and
-the section's deformation, 8 % of the vertical and 4 % of the lateral crown compliance at 637 Hz
+the section's deformation, 7–8 % of the vertical and 4 % of the lateral crown compliance at 637 Hz
 — is their residual flexibility G_res(x) = G(x) − Σ_kept ψ_k ψ_kᵀ/ω_k² at the crown, exact at
 any cut-off against the assembled track's static compliance G = gᵀ K⁻¹ g (block solves),
 tabulated over one sleeper bay (the track is periodic in Δx_S) and put in series with the
@@ -32,7 +32,8 @@ import numpy as np
 from rail_env import _validation as val
 
 #: samples of the residual flexibility over one sleeper bay (linear, periodic interpolation;
-#: the residual varies by 14 % over the bay, smoothly: the error at the mid-points is < 0.1 %)
+#: the vertical residual varies by 14 % over the bay, smoothly: between two samples kept +
+#: residual is the static compliance within 5e-5, measured)
 N_BAY = 24
 
 
