@@ -768,7 +768,7 @@ def preload_track(model: Model, y, speed: float, mu: float, n_iter: int = 3):
     (`settle_wheelsets`); ``n_iter`` rounds of that fixed point (the test of the static
     receptance checks the result against the assembled track's K q = Q)."""
     from rail_env.mbs.bodies import ring_heads
-    from rail_env.mbs.forces.wheel_rail import O_FX, O_FZ, O_YC, generalised_forces
+    from rail_env.mbs.forces.wheel_rail import crown_loads, generalised_forces
 
     a, mt = model.arrays, model.elastic_track
     r0, nk, n_ws = a.rt_dof, mt.n_modes, model.n_wheelsets
@@ -784,9 +784,7 @@ def preload_track(model: Model, y, speed: float, mu: float, n_iter: int = 3):
     for _ in range(n_iter):
         Q, W = np.zeros((1, a.n_q)), np.zeros((1, n_ws, 2, N_OUT))
         generalised_forces(a, y[None], np.array([speed]), np.array([mu]), Q, W)
-        F = -W[0, :, :, O_FX:O_FZ + 1]
-        lever = np.where(W[0, :, :, O_FZ] > 0.0, W[0, :, :, O_YC] - a.rt_crown[None, :], 0.0)
-        loads = np.concatenate([F, (lever * F[..., 2])[..., None]], axis=-1).reshape(-1, 4)
+        loads = crown_loads(a, W[0])[0].reshape(-1, 4)
         z_before = crown_z(y)
         y[r0 + 1:r0 + 1 + nk] = mt.static_modes(x, rails, loads)
         dz = crown_z(y) - z_before

@@ -14,7 +14,7 @@ import numpy as np
 
 from rail_env import _validation as v
 from rail_env.mbs.config import MU
-from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_YC, O_YQ
+from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_N, O_PMAX, O_YQ, crown_loads
 from rail_env.mbs.parameters import passive_hunting_parameters
 from rail_env.units import to_si
 
@@ -227,8 +227,7 @@ def _track_deformation(m, Y, W) -> dict:
     a, n = m.arrays, m.n_q
     d = np.zeros((Y.shape[0], m.n_wheelsets, 2, 4))
     ring_heads(a, np.ascontiguousarray(Y), d, np.zeros_like(d))
-    lever = np.where(W[..., O_FZ] > 0.0, W[..., O_YC] - a.rt_crown, 0.0)  # contact from the crown
-    load = np.concatenate([-W[..., O_FX:O_FZ + 1], (-lever * W[..., O_FZ])[..., None]], axis=-1)
+    load, lever = crown_loads(a, W)
     x = a.rt_x0[None, :] + Y[:, a.rt_dof, None]  # (n_t, n_ws)
     for s in range(2):
         R = np.array([[mt.residual_at(xi, s) for xi in row] for row in x])  # (n_t, n_ws, 4, 4)

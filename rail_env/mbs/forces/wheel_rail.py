@@ -405,6 +405,17 @@ def generalised_forces(A, Y, speed, mu, Q, W):
         contact_forces(A, Y[m, :n_q], Y[m, n_q:2 * n_q], speed[m], mu[m], Q[m], W[m], branch, scr, rs)
 
 
+def crown_loads(A, W):
+    """The wheels' loads on a ring track's rails from the element's per-wheel outputs W (...,
+    n_ws, 2, N_OUT): (loads (..., n_ws, 2, 4) — F_x, F_y, F_z [N] and M_x [N m] about the crown,
+    track frame: the reaction of the force on the wheel, at the heaviest patch's lateral position
+    O_YC at crown height, as `bodies.apply_rail_reaction` applies it — and that position from the
+    crown (..., n_ws, 2) [m], 0 off contact)."""
+    lever = np.where(W[..., O_FZ] > 0.0, W[..., O_YC] - A.rt_crown, 0.0)
+    F = -W[..., O_FX:O_FZ + 1]
+    return np.concatenate([F, (lever * F[..., 2])[..., None]], axis=-1), lever
+
+
 @njit(cache=True)
 def wheel_rail_energy(A, q):
     """Normal-contact potential K_v δ_v^(5/2) (δ_v/δ₁)^e / (5/2 + e) (Hertz: e = 0) summed over

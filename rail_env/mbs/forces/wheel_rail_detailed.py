@@ -23,7 +23,7 @@ from rail_env.contact._geometry_kernels import C_R0
 from rail_env.mbs.bodies import (apply_rail_reaction, apply_wheel_wrench, rail_frame, ring_apply, ring_prepare,
                                  ring_scratch, wheel_frame)
 from rail_env.mbs.forces.wheel_rail import (N_OUT, O_FX, O_FY, O_FZ, O_N, O_NCONTACT, O_P, O_PMAX, O_TX,
-                                            O_TZ, O_YC, O_YQ)
+                                            O_TZ, O_YC, O_YQ, crown_loads)
 
 #: the per-wheel outputs the detailed element gives (the others, u and the creepages of the
 #: heaviest patch, stay the fast element's)
@@ -82,8 +82,7 @@ def rail_correction_pose(model, Y, loads=None) -> np.ndarray:
         loads = np.zeros((n, n_ws, 2, N_OUT))
         loads[..., O_FZ] = model.static_wheel_load
         loads[..., O_YC] = a.rt_crown
-    lever = np.where(loads[..., O_FZ] > 0.0, loads[..., O_YC] - a.rt_crown, 0.0)
-    L = np.concatenate([-loads[..., O_FX:O_FZ + 1], (-lever * loads[..., O_FZ])[..., None]], axis=-1)
+    L = crown_loads(a, loads)[0]
     out = np.zeros((n, n_ws, 2, 3))
     r0 = a.wr_r0
     for m in range(n):
