@@ -100,18 +100,34 @@ def _branch_gap(tab, n_u, u0, du, u, phl, psl, zrel, k):
 def _branch_gap_at(tab, n_u, u0, du, i0, w0, u, phl, psl, zrel, k):
     """`_branch_gap` with u's row i0 and weight w0 given (the same for every branch of a wheel:
     `_scan` locates u once, 8 % of the scan)."""
+    # u' by two fixed-point passes, the first from branch k's row at u or, where k does not
+    # exist at u, from another branch there; the second from k's row at u'. A relative roll moves
+    # the point by r Δφ: 2.8 mm at the 6 mrad a flange rolls the ring track's rail by, so a branch
+    # can exist at u' and not at u (the flange ahead of its start: with one pass from k's own row,
+    # the flanging wheel found no contact for 5 ms, fell through the rail and met it with 1 MN),
+    # and the flange's radius differs from the tread's by ~20 mm (one pass from the tread's row:
+    # gap error 0.2–0.3 mm at 6–8 mrad, the second pass: < 10 µm; tests/mbs/test_elements.py)
+    kr = k
     if not _ok(tab, i0, k):
-        return False, 0, 0.0, INVALID_GAP
+        kr = -1
+        for j in range(tab.shape[1]):
+            if _ok(tab, i0, j):
+                kr = j
+                break
+        if kr < 0:
+            return False, 0, 0.0, INVALID_GAP
     # sin Δφ, 1 − cos Δφ to 4th order (|Δφ| < 0.05: relative error < 1e-9); products with the
     # constants' reciprocals, not divisions (the compiler may not rewrite those itself)
-    dph = phl - _f(tab, i0, w0, k, F_ROLL)
-    d2 = dph * dph
-    sd = dph * (1.0 - d2 * _SIXTH)
-    cd1 = 0.5 * d2 * (1.0 - d2 * _TWELFTH)
-    up = u + sd * _f(tab, i0, w0, k, F_RADIUS) - cd1 * _f(tab, i0, w0, k, F_LEVER)
-    i1, w1 = _locate(n_u, u0, du, up)
-    if not _ok(tab, i1, k):
-        return False, 0, 0.0, INVALID_GAP
+    i1, w1 = i0, w0
+    for _ in range(2):
+        dph = phl - _f(tab, i1, w1, kr, F_ROLL)
+        d2 = dph * dph
+        up = (u + dph * (1.0 - d2 * _SIXTH) * _f(tab, i1, w1, kr, F_RADIUS)
+              - 0.5 * d2 * (1.0 - d2 * _TWELFTH) * _f(tab, i1, w1, kr, F_LEVER))
+        i1, w1 = _locate(n_u, u0, du, up)
+        if not _ok(tab, i1, k):
+            return False, 0, 0.0, INVALID_GAP
+        kr = k
     dph = phl - _f(tab, i1, w1, k, F_ROLL)
     d2 = dph * dph
     gap = (_f(tab, i1, w1, k, F_GAP) + zrel + dph * (1.0 - d2 * _SIXTH) * _f(tab, i1, w1, k, F_LEVER)
