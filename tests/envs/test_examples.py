@@ -55,16 +55,16 @@ def test_make_example_real_dynamics_hunts():
 
 
 def test_elastic_wheelsets_example_widens_the_limit_cycle(tmp_path):
-    """The rigid/elastic example, shortened to 2.5 s: with elastic wheelsets the limit cycle is the
-    wider (paper Fig. 15; over 4 s 9.8 mm on the simple track against 7.4 mm rigid), the full
-    elastic model runs through (its flange contact chatters on the soft rail head, README: not
-    asserted as a result) and the figure is written."""
+    """The rigid/elastic example, shortened to 2.5 s: the elastic models' limit cycles are the
+    wider (paper Fig. 15/16: rigid within ±7.5 mm, elastic to 10 mm; measured 7.4 mm rigid, 9.8 mm
+    with elastic wheelsets on the simple track, 12.5 mm for the full elastic model, whose flange
+    pushes the rail head out by up to 4.7 mm) and the figure is written."""
     fig = tmp_path / "phase.png"
     out = subprocess.run([sys.executable, str(EXAMPLES / "elastic_wheelsets.py"), str(fig), "--duration", "2.5"],
                          capture_output=True, text=True, check=True).stdout
     rigid = float(re.search(r"rigid: amplitude ([\d.]+)", out).group(1))
     wheelsets = float(re.search(r"elastic wheelsets: amplitude ([\d.]+)", out).group(1))
     elastic = float(re.search(r"elastic: amplitude ([\d.]+)", out).group(1))
-    assert wheelsets > 1.15 * rigid and 5.0 < rigid < 9.0 and elastic > 0.0, out
+    assert 5.0 < rigid < 9.0 and wheelsets > 1.15 * rigid and elastic > 1.15 * wheelsets, out
     assert "rail under the wheel" in out
     assert fig.stat().st_size > 10_000

@@ -19,6 +19,7 @@ from rail_env.mbs.bodies import ring_scratch
 from rail_env.mbs.dynamics import step
 from rail_env.mbs.forces.wheel_rail import N_OUT, O_FX, O_FZ, O_YC, generalised_forces
 from rail_env.mbs.model import build_model, static_state
+from rail_env.mbs.parameters import passive_hunting_parameters
 from rail_env.mbs.rhs import energy
 from rail_env.mbs.simulation import _track_deformation, dominant_frequency
 from rail_env.mbs.track import ElasticTrackParameters, elastic_track
@@ -199,6 +200,24 @@ def test_simulate_elastic_model_outputs():
     rigid_on_ring = simulate("centred", speed_kmh=200.0, duration=0.01, track_model="elastic")
     assert rigid_on_ring.wheel_deformation is None and rigid_on_ring.rail_deformation is not None
 
+
+
+def test_flange_contact_on_the_ring_keeps_every_wheel_on_its_rail(track):
+    """Hunting at 410 km/h on the ring track (rigid wheelsets, 2.5 s): the flange pushes the rail
+    head out (measured up to 5.1 mm laterally, the head rolled 5-8 mrad) and the wheelset runs
+    beyond the rigid track's 7.4 mm (paper Fig. 15/16: "a lateral shifting of the rail"), but
+    every wheel keeps contact and the impacts stay of the rigid model's order (simple track: 0.33
+    MN; measured here 0.29 MN). The passive coach (no yaw dampers), as `simulate`'s default. Before the consumer rule carried the relative roll onto the flange
+    branch (`wheel_rail._branch_gap_at`), a wheel was off its rail in 17 % of the samples and met
+    it again with 1-2.5 MN."""
+    m = build_model(passive_hunting_parameters(), track_model="elastic", elastic_track=track)
+    res = simulate("hunting", speed_kmh=410.0, duration=2.5, model_obj=m)
+    fz = res.contact_force[..., 2]
+    assert not res.diverged
+    assert np.all(fz[res.t > 0.2] > 1.0)
+    assert fz.max() < 0.5e6
+    assert np.abs(res.rail_deformation[..., 1]).max() > 1e-3
+    assert np.abs(res.wheelset_lateral).max() > 8e-3
 
 def test_detailed_contact_on_the_ring_track(track):
     """contact="detailed" on the ring track: the multirate coupling (a solve every 4 steps) against
