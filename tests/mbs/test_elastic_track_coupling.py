@@ -153,15 +153,22 @@ def test_ripple_converges_in_the_mode_cut_off(track, ring):
     assert default[0] == pytest.approx(out[2000.0][0], rel=1e-3)
 
 
-def test_energy_balance_without_damping_and_friction():
-    """Damping and friction off (track, suspension), the analytic coned-tread contact (an exact
-    potential): the energy changes only by the work of the drive that holds the speed on the
-    sleepered track, ∫ ∂E/∂s V dt (the moving load is not autonomous), to 1e-3 of the kick over
-    1 s."""
+@pytest.mark.parametrize("wheelsets", ["rigid", "elastic"])
+def test_energy_balance_without_damping_and_friction(wheelsets):
+    """Damping and friction off (track, suspension, wheelset modes), the analytic coned-tread
+    contact (an exact potential): the energy changes only by the work of the drive that holds the
+    speed on the sleepered track, ∫ ∂E/∂s V dt (the moving load is not autonomous), to 1e-3 of
+    the kick over 1 s — with rigid wheelsets and for the full elastic model (elastic wheelsets,
+    spin inertia terms off as in test_elastic_coach; measured 4.3e-4 of the 140 J kick)."""
+    from rail_env.mbs.elastic_wheelset import ElasticWheelset
     from tests.mbs.test_energy import undamped
 
     p = dataclasses.replace(ElasticTrackParameters(), rail_damping=0.0, pad_damping=0.0, ballast_damping=0.0)
-    m = undamped("synthetic", track_model="elastic", elastic_track=elastic_track(p), track_max_frequency=400.0)
+    ews = {}
+    if wheelsets == "elastic":
+        ews = dict(wheelsets="elastic",
+                   elastic_wheelset=dataclasses.replace(ElasticWheelset.default(), gyroscopic=False, damping_ratio=0.0))
+    m = undamped("synthetic", track_model="elastic", elastic_track=elastic_track(p), track_max_frequency=400.0, **ews)
     a = m.arrays
     V = 5.0
     s = static_state(m, 1, speed=V, lateral=3e-3)
