@@ -128,6 +128,9 @@ class Arrays(NamedTuple):
     rt_cmax: int  #: largest c
     rt_crown: np.ndarray  #: (2,) lateral position of each rail's crown [m]
     rt_res: np.ndarray  #: (n_bay, 2, 4, 4) residual flexibility at the crowns over one bay (`track.modal`)
+    #: (n_bay, n_ws, 2, 4) residual displacement (x, y, z [m], θ [rad]) at each wheel's crown from
+    #: the other wheels' static loads through the cut modes, over one bay (`ModalTrack.cross_residual`)
+    rt_xres: np.ndarray
     rt_bay: float  #: sleeper spacing [m]
     rt_omega2: np.ndarray  #: (n_k,) squared frequencies of the kept modes [1/s²]
     rt_damp_ptr: np.ndarray  #: (n_blocks + 1,) into rt_damp
@@ -424,7 +427,7 @@ def build_model(parameters: VehicleParameters | None = None, track: TrackParamet
     arrs.update(_elastic_arrays(ews, [modal_dof.get(int(i), -1) for i in ws], static_correction, wheel_load,
                                 _bearing_load(wheel_load, p)))
     arrs.update(_ring_arrays(mtrack, int(dof[ring[0]]) if ring else -1,
-                             [topo.bodies[i].position[0] for i in ws], static_correction))
+                             [topo.bodies[i].position[0] for i in ws], static_correction, wheel_load))
     arrays = Arrays(**arrs)
     # static Hertz approach on the branch that touches at u = 0
     i0 = int(round(-u0 / du))
@@ -547,20 +550,29 @@ def _with_ring(topo, n_modes: int):
     return dataclasses.replace(topo, bodies=topo.bodies + (ring,), tracks=(len(topo.bodies),) * len(topo.wheelsets))
 
 
-def _ring_arrays(mtrack, rdof: int, x_ws, static_correction: bool = True) -> dict:
+def _ring_arrays(mtrack, rdof: int, x_ws, static_correction: bool = True, wheel_load: float = 0.0) -> dict:
     """The RING arrays of `Arrays` (empty without a ring track); the wheelsets' contacts at
-    x_i0 = l_R/2 + x_i (x_i their position in the coach frame)."""
+    x_i0 = l_R/2 + x_i (x_i their position in the coach frame), the cut modes' coupling between
+    them under the static ``wheel_load`` [N] on every wheel (vertical)."""
     e_i, e_f = np.zeros(1, np.int64), np.zeros(0)
     if mtrack is None:
         return {"rt_dof": -1, "rt_x0": np.zeros(len(x_ws)), "rt_mode_ptr": e_i, "rt_rail_ptr": e_i,
                 "rt_rail_mode": np.zeros(0, np.int64), "rt_phi_ptr": e_i, "rt_phi": e_f, "rt_head": np.zeros((4, 0)),
                 "rt_mode_c": np.zeros(0, np.int64), "rt_mode_sin": np.zeros(0, np.int64), "rt_cos": np.ones(2),
                 "rt_sin": np.zeros(2), "rt_dk": 0.0, "rt_cmax": 0, "rt_crown": np.zeros(2),
-                "rt_res": np.zeros((1, 2, 4, 4)), "rt_bay": 1.0, "rt_omega2": e_f, "rt_damp_ptr": e_i,
-                "rt_damp": e_f}
+                "rt_res": np.zeros((1, 2, 4, 4)), "rt_xres": np.zeros((1, len(x_ws), 2, 4)), "rt_bay": 1.0,
+                "rt_omega2": e_f, "rt_damp_ptr": e_i, "rt_damp": e_f}
+    from rail_env.mbs.track.modal import N_BAY
+
     tr = mtrack.track
     args = tr.kernel_args
-    return {"rt_dof": rdof, "rt_x0": 0.5 * tr.ring_length + np.asarray(x_ws, float),
+    x0 = 0.5 * tr.ring_length + np.asarray(x_ws, float)
+    n_ws = len(x0)
+    xres = np.zeros((N_BAY, n_ws, 2, 4))
+    if static_correction:
+        load = np.tile([0.0, 0.0, -wheel_load, 0.0], (2 * n_ws, 1))
+        xres = mtrack.cross_residual(np.repeat(x0, 2), np.tile([0, 1], n_ws), load).reshape(N_BAY, n_ws, 2, 4)
+    return {"rt_dof": rdof, "rt_x0": x0, "rt_xres": xres,
             "rt_mode_ptr": mtrack.mode_ptr, "rt_rail_ptr": mtrack.rail_ptr, "rt_rail_mode": mtrack.rail_mode,
             "rt_phi_ptr": mtrack.phi_ptr, "rt_phi": mtrack.phi, "rt_head": args[5], "rt_mode_c": args[6],
             "rt_mode_sin": args[7], "rt_cos": args[8], "rt_sin": args[9], "rt_dk": float(args[10]),

@@ -218,8 +218,9 @@ def _track_deformation(m, Y, W) -> dict:
     the recorded states Y (n_t, n_y) and wheel outputs W (n_t, n_ws, 2, N_OUT): the crown's motion
     (`track.coupling.ring_heads`) at the contact point (the head rigid: roll θ moves it by θ
     (y_c − y_crown) vertically) plus the residual flexibility's displacement under the wheel's
-    load on the rail, moved to the crown; empty on the simple track."""
-    from rail_env.mbs.track.coupling import ring_heads
+    load on the rail, moved to the crown, and the other wheels' static loads' through the cut
+    modes; empty on the simple track."""
+    from rail_env.mbs.track.coupling import cross_residual_at, ring_heads
 
     mt = m.elastic_track
     if mt is None:
@@ -232,6 +233,7 @@ def _track_deformation(m, Y, W) -> dict:
     for s in range(2):
         R = np.array([[mt.residual_at(xi, s) for xi in row] for row in x])  # (n_t, n_ws, 4, 4)
         d[:, :, s] += np.einsum("tiab,tib->tia", R, load[:, :, s])
+    d += np.array([cross_residual_at(a, float(s)) for s in Y[:, a.rt_dof]])  # the other wheels' through the cut modes
     out = d[..., :3].copy()
     out[..., 2] += d[..., 3] * lever
     q = Y[:, a.rt_dof + 1:a.rt_dof + 1 + mt.n_modes]

@@ -63,6 +63,39 @@ def test_modal_reduction_keeps_the_static_compliance(track):
         assert np.all(np.linalg.eigvalsh(mt.residual[:, 0]) > 0.0)  # the cut modes only add compliance
 
 
+def test_coach_static_deflection_over_the_bay_is_the_assembled_tracks(track):
+    """The coach's eight static wheel loads moved together along one sleeper bay (between the
+    tabulation samples): the rails' deflection under each wheel — kept modes, plus the wheel's
+    own residual flexibility, plus the other wheels' loads through the cut modes
+    (`ModalTrack.cross_residual`, the model's table) — is the assembled track's static response
+    (K q = Q) within 1e-3, and its variation over the bay, which excites the sleeper-passing
+    ripple, within 1 %, at 300 Hz and at the default cut-off. (Without the cross term, measured:
+    the variation errs by −2.5 / +5.0 / −0.7 / −7.4 % at 300 / 637 / 800 / 1000 Hz, the mean by
+    up to 1.5 %.)"""
+    from rail_env.mbs.track.coupling import cross_residual_at
+
+    ez = np.array([0.0, 0.0, 1.0, 0.0])
+    for fmax in (300.0, None):
+        m = build_model(track_model="elastic", elastic_track=track, track_max_frequency=fmax)
+        mt, a = m.elastic_track, m.arrays
+        W = m.static_wheel_load
+        rails = np.tile([0, 1], 4)
+        full, model = [], []
+        for s in np.arange(10) * 0.06 + 0.6 / 48:
+            xs = np.repeat(a.rt_x0 + s, 2)
+            ld = np.tile(-W * ez, (8, 1))
+            u = track.static_state(xs, rails, ld)
+            q = mt.static_modes(xs, rails, ld)
+            xr = cross_residual_at(a, s)
+            for c, (x, r) in enumerate(zip(xs, rails)):
+                full.append(track.load_vector(x, int(r), ez) @ u)
+                model.append(mt.modal_load([x], [r], [ez]) @ q - W * mt.residual_at(x, int(r))[2, 2]
+                             + xr[c // 2, r, 2])
+        full, model = np.array(full).reshape(10, 8), np.array(model).reshape(10, 8)
+        np.testing.assert_allclose(model, full, rtol=1e-3)
+        np.testing.assert_allclose(np.ptp(model, axis=0), np.ptp(full, axis=0), rtol=0.01)
+
+
 def test_ring_loads_are_the_transpose_of_the_head_motion(ring):
     """Virtual work: the modal forces of a crown load F are h(x)ᵀ F, so Qᵀ q̇ = F · (crown
     velocity) for any modal velocities."""
@@ -136,20 +169,21 @@ def test_ripple_converges_in_dt(track, ring):
 
 
 def test_ripple_converges_in_the_mode_cut_off(track, ring):
-    """The vertical force ripple at 200 km/h against the track's mode cut-off (dt = 0.15 ms for the
-    high cut-offs). Measured (std of F3, N): 494 / 547 / 510 / 468 / 496 / 510 / 511 at 300 / 637
-    / 800 / 1000 / 1273 / 1500 / 2000 Hz — converged from 1.5 kHz (0.2 %), and not monotone below:
-    the kept modes' apparent mass at the crown sets a contact resonance on the series compliance
-    (≈ 555 Hz at 637 Hz, the 6th harmonic of sleeper passing). So issue #16's "< 5 % between the
-    default cut-off and the next one up" does not hold at the default (637 → 800 Hz: 7 %); the
-    default is within 8 % of the converged ripple."""
+    """Issue #16: the vertical force ripple at 200 km/h changes by less than 5 % between the
+    default cut-off (637 Hz at dt = 0.5 ms) and the next one up (800 Hz, dt = 0.375 ms), and lies
+    within 2 % of the 2 kHz one (dt = 0.15 ms). The ripple is the sleeper-passing fundamental
+    (92.6 Hz; the harmonics are < 3 % of it), excited by the static deflection's variation over
+    the bay, which the other wheels' loads through the cut modes (`ModalTrack.cross_residual`)
+    make exact at any cut-off. Measured (std of F3, N): 511 / 510 / 518 / 517 / 515 / 516 / 514
+    at 300 / 637 / 800 / 1000 / 1273 / 1500 / 2000 Hz (without the cross term: 494 / 547 / 510 /
+    468 / 496 / 510 / 511, 7 % between 637 and 800 Hz)."""
     out = {}
-    for fmax in (1500.0, 2000.0):
-        m = build_model(track_model="elastic", elastic_track=track, dt=1.5e-4, track_max_frequency=fmax)
+    for fmax, dt in ((800.0, 3.75e-4), (2000.0, 1.5e-4)):
+        m = build_model(track_model="elastic", elastic_track=track, dt=dt, track_max_frequency=fmax)
         out[fmax] = _ripple(_centred(m, duration=0.4))
-    assert out[1500.0][1] == pytest.approx(out[2000.0][1], rel=0.02)
     default = _ripple(_centred(ring, duration=0.4))
-    assert default[1] == pytest.approx(out[2000.0][1], rel=0.10)
+    assert default[1] == pytest.approx(out[800.0][1], rel=0.05)
+    assert default[1] == pytest.approx(out[2000.0][1], rel=0.02)
     assert default[0] == pytest.approx(out[2000.0][0], rel=1e-3)
 
 

@@ -48,7 +48,7 @@ from numba import njit
 from rail_env.contact.table import (F_ANGLE, F_GAP, F_ID, F_LEVER, F_RADIUS, F_ROLL, F_VALID, F_YAW2,
                                     INVALID_GAP, N_FIELDS)
 from rail_env.mbs.bodies import (apply_rail_reaction, apply_wheel_wrench, contact_compliance, rail_compliance,
-                                 rail_frame, ring_apply, ring_prepare, ring_scratch, wheel_frame)
+                                 rail_offset, rail_frame, ring_apply, ring_prepare, ring_scratch, wheel_frame)
 from rail_env.mbs.forces.creep import creep_forces
 from rail_env.mbs.forces.wheel_rail_table import (N_FAST_FIELDS, X_A1, X_B1, X_C11, X_C22, X_C23, X_C33, X_COS,
                                                   X_COS_C, X_D1, X_DR, X_EXP, X_KSPIN, X_KV, X_N13, X_P1, X_SIN,
@@ -236,6 +236,9 @@ def _flexible_overlap(A, q, tab, i1, w1, k, i, s, sig, L, ell, r, ca, sa, dv):
     if cn <= 0.0:
         return dv, 0.0
     cv = cn / (ca * ca)
+    # the rail surface displaced along the normal by the other wheels' loads through the
+    # rail's cut modes (towards the wheel: deeper)
+    dn -= rail_offset(A, q, i, s, sig * ell, 0.0, -sig * sa, ca)
     dv0 = dv - dn / ca
     if dv0 <= 0.0:
         return 0.0, cv

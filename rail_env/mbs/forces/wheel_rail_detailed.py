@@ -20,8 +20,8 @@ import numpy as np
 from numba import njit
 
 from rail_env.contact._geometry_kernels import C_R0
-from rail_env.mbs.bodies import (apply_rail_reaction, apply_wheel_wrench, rail_frame, ring_apply, ring_prepare,
-                                 ring_scratch, wheel_frame)
+from rail_env.mbs.bodies import (apply_rail_reaction, apply_wheel_wrench, cross_residual_at, rail_frame, ring_apply,
+                                 ring_prepare, ring_scratch, wheel_frame)
 from rail_env.mbs.forces.wheel_rail import (N_OUT, O_FX, O_FY, O_FZ, O_N, O_NCONTACT, O_P, O_PMAX, O_TX,
                                             O_TZ, O_YC, O_YQ, crown_loads)
 
@@ -73,8 +73,9 @@ def rail_correction_pose(model, Y, loads=None) -> np.ndarray:
     the elastic track's static correction: the rail frame (`bodies.rail_frame`) moved by the
     residual flexibility's crown displacement (`track.modal`) under the wheel's load on the rail
     — from ``loads`` (n, n_ws, 2, N_OUT), the fast element's outputs at the states Y (n, n_y), or
-    the static wheel load (None) — so the detailed contact sees the same series compliance as
-    the fast element (`bodies.rail_compliance`)."""
+    the static wheel load (None) — and by the other wheels' static loads through the cut modes
+    (`bodies.rail_offset`), so the detailed contact sees the same static correction as the fast
+    element (`bodies.rail_compliance`)."""
     a, mt = model.arrays, model.elastic_track
     Y = np.atleast_2d(Y)
     n, n_ws = Y.shape[0], model.n_wheelsets
@@ -83,13 +84,15 @@ def rail_correction_pose(model, Y, loads=None) -> np.ndarray:
         loads[..., O_FZ] = model.static_wheel_load
         loads[..., O_YC] = a.rt_crown
     L = crown_loads(a, loads)[0]
+    xres = np.array([cross_residual_at(a, float(y[a.rt_dof])) for y in Y])
     out = np.zeros((n, n_ws, 2, 3))
     r0 = a.wr_r0
     for m in range(n):
         for i in range(n_ws):
             x = a.rt_x0[i] + Y[m, a.rt_dof]
             for s in range(2):
-                u = mt.residual_at(x, s) @ L[m, i, s]  # crown (u_x, u_y, u_z, θ)
+                # crown (u_x, u_y, u_z, θ): own load, and the other wheels' through the cut modes
+                u = mt.residual_at(x, s) @ L[m, i, s] + xres[m, i, s]
                 dy, dz, dphi = u[1], u[2] - a.rt_crown[s] * u[3], u[3]  # the rail frame's change
                 out[m, i, s] = (-dy + r0 * dphi, -dz, -dphi)
     return out

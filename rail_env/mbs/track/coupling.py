@@ -292,3 +292,49 @@ def rail_compliance(A, q, i, s, ly, lz, ny, nz):
             gb = g1 if b == 0 else (g2 if b == 1 else g3)
             c += ga * gb * ring_residual(A, q, i, s, a + 1, b + 1)
     return c
+
+
+@njit(cache=True, inline="always")
+def rail_offset(A, q, i, s, ly, lz, ny, nz):
+    """The displacement [m] along the unit normal (ny, nz) of the rail surface point (ly, lz) (from
+    the centre line, track frame) at wheelset i's contact on rail s that the other wheels' static
+    loads cause through the cut modes (`ModalTrack.cross_residual`, interpolated over the bay in
+    the distance s travelled: all contacts move together); 0 without a ring track."""
+    if A.rt_dof < 0:
+        return 0.0
+    n = A.rt_xres.shape[0]
+    t = q[A.rt_dof] / A.rt_bay
+    t = (t - math.floor(t)) * n
+    j = int(t)
+    w = t - j
+    if j >= n:
+        j = 0
+    j1 = j + 1 if j + 1 < n else 0
+    d = A.rt_xres
+    dy = (1.0 - w) * d[j, i, s, 1] + w * d[j1, i, s, 1]
+    dz = (1.0 - w) * d[j, i, s, 2] + w * d[j1, i, s, 2]
+    dt = (1.0 - w) * d[j, i, s, 3] + w * d[j1, i, s, 3]
+    return ny * (dy - lz * dt) + nz * (dz + (ly - A.rt_crown[s]) * dt)
+
+
+@njit(cache=True)
+def cross_residual_at(A, s):
+    """(n_ws, 2, 4) the crowns' displacement (x, y, z [m], θ [rad]) from the other wheels' static
+    loads through the cut modes at the distance travelled s [m] (`rail_offset`'s table)."""
+    n = A.rt_xres.shape[0]
+    out = np.zeros((A.rt_xres.shape[1], 2, 4))
+    if A.rt_dof < 0:
+        return out
+    t = s / A.rt_bay
+    t = (t - math.floor(t)) * n
+    j = int(t)
+    w = t - j
+    if j >= n:
+        j = 0
+    j1 = j + 1 if j + 1 < n else 0
+    for i in range(out.shape[0]):
+        for r in range(2):
+            for c in range(4):
+                out[i, r, c] = (1.0 - w) * A.rt_xres[j, i, r, c] + w * A.rt_xres[j1, i, r, c]
+    return out
+

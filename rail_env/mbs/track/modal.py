@@ -14,8 +14,13 @@ the section's deformation, 7–8 % of the vertical and 4 % of the lateral crown 
 — is their residual flexibility G_res(x) = G(x) − Σ_kept ψ_k ψ_kᵀ/ω_k² at the crown, exact at
 any cut-off against the assembled track's static compliance G = gᵀ K⁻¹ g (block solves),
 tabulated over one sleeper bay (the track is periodic in Δx_S) and put in series with the
-normal contact (`bodies.contact_compliance`). Residual coupling between different contacts (other
-wheels ≥ 2.5 m away, the other rail through the sleepers) is neglected: the cut modes are local.
+normal contact (`bodies.contact_compliance`). Between different contacts (the bogie's other
+wheelset 2.56 m away, the other rail through the sleepers) the cut modes carry little, but it
+varies over the bay, and the sleeper-passing ripple is that variation: without it the static
+deflection's variation under the coach errs by −2.5 / +5.0 / −0.7 / −7.4 % at 300 / 637 / 800 /
+1000 Hz (measured). So `cross_residual` tabulates, over the bay, the residual displacement each
+crown gets from the other wheels' static loads (a displacement, not a compliance: their load
+variations through the cut modes are neglected, second order).
 
 The light part of the rail head in the kept modes — an apparent lateral mass 1/Σψ_y² of 13 kg at
 637 Hz (4 kg with all 3 kHz modes), vertical 53–59 kg — meets the creep damping f/V at the
@@ -115,6 +120,31 @@ class ModalTrack:
         j = int(t) % N_BAY
         w = t - int(t)
         return (1 - w) * self.residual[j, rail] + w * self.residual[(j + 1) % N_BAY, rail]
+
+    def cross_residual(self, x, rail, load) -> np.ndarray:
+        """(N_BAY, n_c, 4) what the cut modes carry between different contacts: the residual
+        displacement (u_x, u_y, u_z [m], θ_x [rad], track frame) at the crown of each of n_c
+        contacts that the *other* contacts' loads cause, with all of them moved together by
+        s = j Δx_S / N_BAY along the ring (the track is periodic in Δx_S). x (n_c,) [m] are the
+        contacts' positions at s = 0, ``rail`` (n_c,) their rails, ``load`` (n_c, 4) the loads on
+        the rails (as `modal_load`). Per bay sample: the assembled track's static displacement
+        under all loads (one set of block solves), minus the kept modes' Ω⁻² Φᵀ Q, minus each
+        contact's own residual (``residual``)."""
+        x = np.asarray(x, float)
+        rail = np.asarray(rail, np.int64)
+        load = np.asarray(load, float).reshape(len(x), 4)
+        dx = self.track.parameters.sleeper_spacing
+        out = np.empty((N_BAY, len(x), 4))
+        eye = np.eye(4)
+        for j in range(N_BAY):
+            xs = x + j * dx / N_BAY
+            u = self.track.static_state(xs, rail, load)
+            g = [np.array([self.track.load_vector(float(xi), int(r), e) for e in eye]) for xi, r in zip(xs, rail)]
+            psi = [np.array([self._project(gc) for gc in gi]) for gi in g]  # (4, n_k) per contact
+            q = sum(p.T @ f for p, f in zip(psi, load)) / self.omega ** 2
+            for c in range(len(x)):
+                out[j, c] = g[c] @ u - psi[c] @ q - self.residual_at(xs[c], int(rail[c])) @ load[c]
+        return out
 
 
 def _block_modes(track, fmax: float):
