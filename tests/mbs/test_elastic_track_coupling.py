@@ -248,9 +248,10 @@ def test_flange_contact_on_the_ring_keeps_every_wheel_on_its_rail(track):
     head out (measured up to 5.1 mm laterally, the head rolled 5-8 mrad) and the wheelset runs
     beyond the rigid track's 7.4 mm (paper Fig. 15/16: "a lateral shifting of the rail"), but
     every wheel keeps contact and the impacts stay of the rigid model's order (simple track: 0.33
-    MN; measured here 0.29 MN). The passive coach (no yaw dampers), as `simulate`'s default. Before the consumer rule carried the relative roll onto the flange
-    branch (`wheel_rail._branch_gap_at`), a wheel was off its rail in 17 % of the samples and met
-    it again with 1-2.5 MN."""
+    MN; measured here 0.30 MN). The passive coach (no yaw dampers), as `simulate`'s default.
+    Before the consumer rule carried the relative roll onto the flange branch
+    (`wheel_rail._branch_gap_at`), a wheel was off its rail in 17 % of the samples and met it
+    again with 1-2.5 MN."""
     m = build_model(passive_hunting_parameters(), track_model="elastic", elastic_track=track)
     res = simulate("hunting", speed_kmh=410.0, duration=2.5, model_obj=m)
     fz = res.contact_force[..., 2]
