@@ -49,7 +49,7 @@ import numpy as np
 from numba import njit
 
 # the ring track's kernels, re-exported: the elements see the bodies through this module only
-from rail_env.mbs.track.coupling import (cross_residual_at, rail_compliance, rail_offset, ring_apply,  # noqa: F401
+from rail_env.mbs.track.coupling import (cross_residual_at, rail_compliance, ring_apply,  # noqa: F401
                                          ring_head, ring_heads, ring_load,
                                          ring_prepare, ring_scratch)
 

@@ -67,7 +67,10 @@ def test_multirate_against_stagewise(detailed_hunting, limit_cycle):
     state: wheelset lateral displacements within 45 µm (a solve every step; 22 µm before the
     detailed element's lateral slip lost the track body's roll rate r_0 φ̇_t, which it had taken
     for a slip of the rail top) and 70 µm (every 4th step, 2 ms; unchanged by that) of the
-    reference, in a motion of ±7 mm that moves ~1.1 mm in these 10 ms. The
+    reference, in a motion of ±7 mm that moves ~1.1 mm in these 10 ms; 118 µm at every 4th step
+    since the fast table's consumer rule follows a large relative roll onto the flange branch
+    (the fast limit cycle, hence this state's phase, moved; bound 160 µm: the worst phase
+    below). The
     instantaneous vertical wheel forces at the end are not compared: a flange impact rings in
     them, and their sum differs by 4 % (every step) and 19 % (every 4th) at that instant. The error grows with the interval between solves
     (benchmarks/bench_dynamics.py tabulates 1, 2, 4 and 8 steps over two env steps from eight
@@ -76,7 +79,7 @@ def test_multirate_against_stagewise(detailed_hunting, limit_cycle):
     assert ref_out.info["solves"] == 4 * 20 + 1
     lat = [detailed_hunting.dof_index(f"wheelset{k}", "y") for k in range(4)]
     errors = {}
-    for every, bound in ((1, 60e-6), (4, 100e-6)):
+    for every, bound in ((1, 60e-6), (4, 160e-6)):
         got, out = _run(detailed_hunting, limit_cycle, 20, every)
         assert out.info["solves"] == 20 // every + 1
         errors[every] = np.abs(got.y[0, lat] - ref.y[0, lat]).max()

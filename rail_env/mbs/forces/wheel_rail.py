@@ -48,7 +48,7 @@ from numba import njit
 from rail_env.contact.table import (F_ANGLE, F_GAP, F_ID, F_LEVER, F_RADIUS, F_ROLL, F_VALID, F_YAW2,
                                     INVALID_GAP, N_FIELDS)
 from rail_env.mbs.bodies import (apply_rail_reaction, apply_wheel_wrench, contact_compliance, rail_compliance,
-                                 rail_offset, rail_frame, ring_apply, ring_prepare, ring_scratch, wheel_frame)
+                                 rail_frame, ring_apply, ring_prepare, ring_scratch, wheel_frame)
 from rail_env.mbs.forces.creep import creep_forces
 from rail_env.mbs.forces.wheel_rail_table import (N_FAST_FIELDS, X_A1, X_B1, X_C11, X_C22, X_C23, X_C33, X_COS,
                                                   X_COS_C, X_D1, X_DR, X_EXP, X_KSPIN, X_KV, X_N13, X_P1, X_SIN,
@@ -59,6 +59,9 @@ from rail_env.mbs.forces.wheel_rail_table import (N_FAST_FIELDS, X_A1, X_B1, X_C
  O_YC) = range(16)
 N_OUT = 16
 _SIXTH = 1.0 / 6.0
+#: relative roll [rad] from which the consumer rule searches the other branches for u' and takes
+#: a second fixed-point pass (`_branch_gap_at`)
+ROLL_SEARCH = 1e-3
 _TWELFTH = 1.0 / 12.0
 
 
@@ -100,15 +103,21 @@ def _branch_gap(tab, n_u, u0, du, u, phl, psl, zrel, k):
 def _branch_gap_at(tab, n_u, u0, du, i0, w0, u, phl, psl, zrel, k):
     """`_branch_gap` with u's row i0 and weight w0 given (the same for every branch of a wheel:
     `_scan` locates u once, 8 % of the scan)."""
-    # u' by two fixed-point passes, the first from branch k's row at u or, where k does not
-    # exist at u, from another branch there; the second from k's row at u'. A relative roll moves
-    # the point by r Δφ: 2.8 mm at the 6 mrad a flange rolls the ring track's rail by, so a branch
-    # can exist at u' and not at u (the flange ahead of its start: with one pass from k's own row,
-    # the flanging wheel found no contact for 5 ms, fell through the rail and met it with 1 MN),
-    # and the flange's radius differs from the tread's by ~20 mm (one pass from the tread's row:
-    # gap error 0.2–0.3 mm at 6–8 mrad, the second pass: < 10 µm; tests/mbs/test_elements.py)
+    # u' by fixed-point passes from branch k's row at u. A relative roll moves the point by r Δφ:
+    # 2.8 mm at the 6 mrad a flange rolls the ring track's rail by, so a branch can exist at u'
+    # and not at u (the flange ahead of its start: the flanging wheel found no contact for 5 ms,
+    # fell through the rail and met it with 1 MN), and its radius differs from the tread's by
+    # ~20 mm. So beyond |Δφ| ≥ ROLL_SEARCH the first pass may start from another branch's row
+    # and a second pass from k's own row at u' follows (gap error < 10 µm to 8 mrad, where one
+    # pass from the tread's row erred by 0.2-0.3 mm; tests/mbs/test_wheel_rail_calibration.py).
+    # Below it the single pass of the table's rule (error second order in Δφ, < 0.5 µm at
+    # 2 mrad): the rigid coach's element keeps its cost (the search and the second pass
+    # everywhere cost it 22 %, measured).
     kr = k
     if not _ok(tab, i0, k):
+        # (the row's roll where k is invalid only gates the search: the default table's is 0)
+        if abs(phl - tab[i0, k, F_ROLL]) < ROLL_SEARCH:
+            return False, 0, 0.0, INVALID_GAP
         kr = -1
         for j in range(tab.shape[1]):
             if _ok(tab, i0, j):
@@ -118,16 +127,21 @@ def _branch_gap_at(tab, n_u, u0, du, i0, w0, u, phl, psl, zrel, k):
             return False, 0, 0.0, INVALID_GAP
     # sin Δφ, 1 − cos Δφ to 4th order (|Δφ| < 0.05: relative error < 1e-9); products with the
     # constants' reciprocals, not divisions (the compiler may not rewrite those itself)
-    i1, w1 = i0, w0
-    for _ in range(2):
-        dph = phl - _f(tab, i1, w1, kr, F_ROLL)
+    dph = phl - _f(tab, i0, w0, kr, F_ROLL)
+    d2 = dph * dph
+    up = (u + dph * (1.0 - d2 * _SIXTH) * _f(tab, i0, w0, kr, F_RADIUS)
+          - 0.5 * d2 * (1.0 - d2 * _TWELFTH) * _f(tab, i0, w0, kr, F_LEVER))
+    i1, w1 = _locate(n_u, u0, du, up)
+    if not _ok(tab, i1, k):
+        return False, 0, 0.0, INVALID_GAP
+    if abs(dph) >= ROLL_SEARCH:
+        dph = phl - _f(tab, i1, w1, k, F_ROLL)
         d2 = dph * dph
-        up = (u + dph * (1.0 - d2 * _SIXTH) * _f(tab, i1, w1, kr, F_RADIUS)
-              - 0.5 * d2 * (1.0 - d2 * _TWELFTH) * _f(tab, i1, w1, kr, F_LEVER))
+        up = (u + dph * (1.0 - d2 * _SIXTH) * _f(tab, i1, w1, k, F_RADIUS)
+              - 0.5 * d2 * (1.0 - d2 * _TWELFTH) * _f(tab, i1, w1, k, F_LEVER))
         i1, w1 = _locate(n_u, u0, du, up)
         if not _ok(tab, i1, k):
             return False, 0, 0.0, INVALID_GAP
-        kr = k
     dph = phl - _f(tab, i1, w1, k, F_ROLL)
     d2 = dph * dph
     gap = (_f(tab, i1, w1, k, F_GAP) + zrel + dph * (1.0 - d2 * _SIXTH) * _f(tab, i1, w1, k, F_LEVER)
@@ -232,14 +246,14 @@ def _flexible_overlap(A, q, tab, i1, w1, k, i, s, sig, L, ell, r, ca, sa, dv):
     series as c_n/cos²γ per unit N_v. Returns (δ_v, c_v): the overlap (dv itself for rigid bodies;
     ≤ 0: no contact) and the series compliance per unit N_v [m/N] (0 for rigid bodies)."""
     cn, dn = contact_compliance(A, i, s, sig * L, -r, -sig * sa, ca)
-    cn += rail_compliance(A, q, i, s, sig * ell, 0.0, -sig * sa, ca)
+    cr, dr = rail_compliance(A, q, i, s, sig * ell, 0.0, -sig * sa, ca)
+    cn += cr
     if cn <= 0.0:
         return dv, 0.0
     cv = cn / (ca * ca)
-    # the rail surface displaced along the normal by the other wheels' loads through the
-    # rail's cut modes (towards the wheel: deeper)
-    dn -= rail_offset(A, q, i, s, sig * ell, 0.0, -sig * sa, ca)
-    dv0 = dv - dn / ca
+    # the rail surface displaced along the normal (towards the wheel: deeper) by the other
+    # wheels' loads through the rail's cut modes
+    dv0 = dv - (dn - dr) / ca
     if dv0 <= 0.0:
         return 0.0, cv
     return series_overlap(tab, i1, w1, k, dv0, cv), cv

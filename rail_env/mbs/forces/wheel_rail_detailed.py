@@ -73,9 +73,9 @@ def rail_correction_pose(model, Y, loads=None) -> np.ndarray:
     the elastic track's static correction: the rail frame (`bodies.rail_frame`) moved by the
     residual flexibility's crown displacement (`track.modal`) under the wheel's load on the rail
     — from ``loads`` (n, n_ws, 2, N_OUT), the fast element's outputs at the states Y (n, n_y), or
-    the static wheel load (None) — and by the other wheels' static loads through the cut modes
-    (`bodies.rail_offset`), so the detailed contact sees the same static correction as the fast
-    element (`bodies.rail_compliance`)."""
+    the static wheel load (None) — and by the other wheels' static loads through the cut modes,
+    so the detailed contact sees the same static correction as the fast element
+    (`bodies.rail_compliance`)."""
     a, mt = model.arrays, model.elastic_track
     Y = np.atleast_2d(Y)
     n, n_ws = Y.shape[0], model.n_wheelsets

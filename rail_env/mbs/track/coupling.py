@@ -265,73 +265,60 @@ def ring_heads(A, Y, disp, vel):
 def ring_residual(A, q, i, s, a, b):
     """Entry (a, b) of the residual flexibility at the crown of rail s under wheelset i (over
     (x, y, z, θ_x), track frame; `track.modal`), interpolated over the sleeper bay."""
-    t = ring_position(A, q, i) / A.rt_bay
-    t = (t - math.floor(t)) * A.rt_res.shape[0]
-    j = int(t)
-    w = t - j
-    if j >= A.rt_res.shape[0]:
-        j = 0
-    j1 = j + 1 if j + 1 < A.rt_res.shape[0] else 0
+    j, j1, w = _bay(A.rt_res.shape[0], ring_position(A, q, i) / A.rt_bay)
     return (1.0 - w) * A.rt_res[j, s, a, b] + w * A.rt_res[j1, s, a, b]
 
 
 @njit(cache=True, inline="always")
+def _bay(n, t):
+    """Samples (j, j + 1 periodic) and weight of the bay fraction t [-] on n samples."""
+    t = (t - math.floor(t)) * n
+    j = int(t)
+    w = t - j
+    if j >= n:
+        j = 0
+    return j, (j + 1 if j + 1 < n else 0), w
+
+
+@njit(cache=True, inline="always")
 def rail_compliance(A, q, i, s, ly, lz, ny, nz):
-    """What the kept modes do not carry at wheelset i's contact on rail s (the static correction):
-    the compliance [m/N] along the unit normal (ny, nz) of a load at (ly, lz) from the centre line
-    (track frame), the load moved to the crown with its moment; 0 without a ring track."""
+    """What the kept modes do not carry at wheelset i's contact on rail s (the static correction),
+    along the unit normal (ny, nz) at the rail surface point (ly, lz) from the centre line (track
+    frame; a load there moved to the crown with its moment): (c [m/N], d [m]) — the residual
+    compliance to the contact's own load, and the displacement that the other wheels' static
+    loads cause through the cut modes (`ModalTrack.cross_residual`, interpolated over the bay in
+    the distance s travelled: all contacts move together); (0, 0) without a ring track."""
     if A.rt_dof < 0:
-        return 0.0
+        return 0.0, 0.0
     g1 = ny
     g2 = nz
     g3 = (ly - A.rt_crown[s]) * nz - lz * ny
+    j, j1, w = _bay(A.rt_res.shape[0], ring_position(A, q, i) / A.rt_bay)
+    R = A.rt_res
     c = 0.0
     for a in range(3):
         ga = g1 if a == 0 else (g2 if a == 1 else g3)
         for b in range(3):
             gb = g1 if b == 0 else (g2 if b == 1 else g3)
-            c += ga * gb * ring_residual(A, q, i, s, a + 1, b + 1)
-    return c
-
-
-@njit(cache=True, inline="always")
-def rail_offset(A, q, i, s, ly, lz, ny, nz):
-    """The displacement [m] along the unit normal (ny, nz) of the rail surface point (ly, lz) (from
-    the centre line, track frame) at wheelset i's contact on rail s that the other wheels' static
-    loads cause through the cut modes (`ModalTrack.cross_residual`, interpolated over the bay in
-    the distance s travelled: all contacts move together); 0 without a ring track."""
-    if A.rt_dof < 0:
-        return 0.0
-    n = A.rt_xres.shape[0]
-    t = q[A.rt_dof] / A.rt_bay
-    t = (t - math.floor(t)) * n
-    j = int(t)
-    w = t - j
-    if j >= n:
-        j = 0
-    j1 = j + 1 if j + 1 < n else 0
-    d = A.rt_xres
-    dy = (1.0 - w) * d[j, i, s, 1] + w * d[j1, i, s, 1]
-    dz = (1.0 - w) * d[j, i, s, 2] + w * d[j1, i, s, 2]
-    dt = (1.0 - w) * d[j, i, s, 3] + w * d[j1, i, s, 3]
-    return ny * (dy - lz * dt) + nz * (dz + (ly - A.rt_crown[s]) * dt)
+            c += ga * gb * ((1.0 - w) * R[j, s, a + 1, b + 1] + w * R[j1, s, a + 1, b + 1])
+    j, j1, w = _bay(A.rt_xres.shape[0], q[A.rt_dof] / A.rt_bay)
+    D = A.rt_xres
+    d = 0.0
+    for a in range(3):
+        ga = g1 if a == 0 else (g2 if a == 1 else g3)
+        d += ga * ((1.0 - w) * D[j, i, s, a + 1] + w * D[j1, i, s, a + 1])
+    return c, d
 
 
 @njit(cache=True)
 def cross_residual_at(A, s):
     """(n_ws, 2, 4) the crowns' displacement (x, y, z [m], θ [rad]) from the other wheels' static
-    loads through the cut modes at the distance travelled s [m] (`rail_offset`'s table)."""
+    loads through the cut modes at the distance travelled s [m] (`rail_compliance`'s table)."""
     n = A.rt_xres.shape[0]
     out = np.zeros((A.rt_xres.shape[1], 2, 4))
     if A.rt_dof < 0:
         return out
-    t = s / A.rt_bay
-    t = (t - math.floor(t)) * n
-    j = int(t)
-    w = t - j
-    if j >= n:
-        j = 0
-    j1 = j + 1 if j + 1 < n else 0
+    j, j1, w = _bay(n, s / A.rt_bay)
     for i in range(out.shape[0]):
         for r in range(2):
             for c in range(4):
