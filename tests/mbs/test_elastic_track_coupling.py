@@ -63,6 +63,26 @@ def test_modal_reduction_keeps_the_static_compliance(track):
         assert np.all(np.linalg.eigvalsh(mt.residual[:, 0]) > 0.0)  # the cut modes only add compliance
 
 
+def test_reductions_are_reused_per_track_object(track):
+    """`modal_track` and `ModalTrack.cross_residual` keep their last results per track object, so
+    repeated `simulate` calls (the default track is built once per process) skip the ≈ 2 s of
+    reduction: the same object back for the same inputs, a new one for another cut-off or track,
+    and a copy of the cross residual that a caller may change."""
+    a = modal_track(track, 300.0)
+    assert modal_track(track, 300.0) is a
+    assert modal_track(track, 400.0) is not a
+    other = elastic_track()
+    assert modal_track(other, 300.0) is not a
+    np.testing.assert_array_equal(modal_track(other, 300.0).omega, a.omega)
+    assert modal_track() is modal_track()
+    load = [[0.0, 0.0, -60e3, 0.0]] * 2
+    c = a.cross_residual([0.0, 2.5], [0, 0], load)
+    c[:] = 0.0
+    assert np.abs(a.cross_residual([0.0, 2.5], [0, 0], load)).max() > 0.0
+    with pytest.raises(ValueError, match="track_max_frequency"):
+        modal_track(track, np.array([300.0, 400.0]))
+
+
 def test_coach_static_deflection_over_the_bay_is_the_assembled_tracks(track):
     """The coach's eight static wheel loads moved together along one sleeper bay (between the
     tabulation samples): the rails' deflection under each wheel — kept modes, plus the wheel's

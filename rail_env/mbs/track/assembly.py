@@ -8,6 +8,8 @@ frame (normal to the 1:40 seat and in shear); the ballast under each sleeper end
 
 from __future__ import annotations
 
+import functools
+
 import math
 from dataclasses import replace
 
@@ -61,6 +63,13 @@ def elastic_track(parameters: ElasticTrackParameters | None = None, *, section=N
         raise ValueError(f"modes: built for a ring of {modes.ring_length} m, the track has {p.ring_length} m")
     track = _assemble(p, modes)
     return replace(track, build_time=time.perf_counter() - t0)
+
+
+@functools.lru_cache(maxsize=1)
+def default_track() -> ElasticTrack:
+    """`elastic_track()` with the default parameters, built once per process (an ElasticTrack is
+    immutable; the default of `modal_track` and so of ``build_model(track_model="elastic")``)."""
+    return elastic_track()
 
 
 def _assemble(p: ElasticTrackParameters, modes) -> ElasticTrack:

@@ -129,10 +129,15 @@ class ModalTrack:
         contacts' positions at s = 0, ``rail`` (n_c,) their rails, ``load`` (n_c, 4) the loads on
         the rails (as `modal_load`). Per bay sample: the assembled track's static displacement
         under all loads (one set of block solves), minus the kept modes' Ω⁻² Φᵀ Q, minus each
-        contact's own residual (``residual``)."""
+        contact's own residual (``residual``). Memoised per ModalTrack and inputs (the last few)."""
         x = np.asarray(x, float)
         rail = np.asarray(rail, np.int64)
         load = np.asarray(load, float).reshape(len(x), 4)
+        key = (x.tobytes(), rail.tobytes(), load.tobytes())
+        return _memo(_CROSS_CACHE, self, key, lambda: self._cross_residual(x, rail, load)).copy()
+
+    def _cross_residual(self, x, rail, load) -> np.ndarray:
+        """`cross_residual` without the memo."""
         dx = self.track.parameters.sleeper_spacing
         out = np.empty((N_BAY, len(x), 4))
         eye = np.eye(4)
@@ -173,15 +178,45 @@ _BLOCK_CACHE: dict = {}
 def modal_track(track=None, max_frequency: float = 637.0) -> ModalTrack:
     """Reduce the elastic ring ``track`` (an `ElasticTrack`, default `elastic_track()`) to its
     block modes below ``max_frequency`` [Hz] with the residual static flexibility of the rest at
-    the crowns (module docstring)."""
+    the crowns (module docstring). The last few reductions are kept in memory per track object
+    (a ModalTrack is immutable): a parameter study or repeated `simulate` calls on the same
+    track pay the ≈ 1.3 s once."""
+    from rail_env.mbs.track.assembly import default_track
+
+    if track is None:
+        track = default_track()
+    if not isinstance(max_frequency, (int, float, np.integer, np.floating)):
+        return _reduce(track, max_frequency)  # (which names the parameter)
+    return _memo(_MODAL_CACHE, track, float(max_frequency), lambda: _reduce(track, max_frequency))
+
+
+#: the last reductions per (track object, cut-off) and cross residuals per (ModalTrack, loads)
+_MODAL_CACHE: dict = {}
+_CROSS_CACHE: dict = {}
+_MEMO_SIZE = 4
+
+
+def _memo(store: dict, obj, key, build):
+    """``build()`` memoised on the object's identity and ``key``, the last _MEMO_SIZE kept (the
+    entry holds the object, so its id is not reused while the entry lives)."""
+    k = (id(obj), key)
+    hit = store.get(k)
+    if hit is not None and hit[0] is obj:
+        return hit[1]
+    value = build()
+    if len(store) >= _MEMO_SIZE:
+        store.pop(next(iter(store)))
+    store[k] = (obj, value)
+    return value
+
+
+def _reduce(track, max_frequency: float) -> ModalTrack:
+    """`modal_track` without the memo."""
     import time
 
-    from rail_env.mbs.track.assembly import elastic_track
     from rail_env.mbs.track.model import ElasticTrack
 
     t0 = time.perf_counter()
-    if track is None:
-        track = elastic_track()
     if not isinstance(track, ElasticTrack):
         raise ValueError(f"elastic_track: expected an ElasticTrack, got {type(track).__name__}")
     top = float(track.modes.frequencies.max())
