@@ -262,14 +262,6 @@ def ring_heads(A, Y, disp, vel):
 
 
 @njit(cache=True, inline="always")
-def ring_residual(A, q, i, s, a, b):
-    """Entry (a, b) of the residual flexibility at the crown of rail s under wheelset i (over
-    (x, y, z, θ_x), track frame; `track.modal`), interpolated over the sleeper bay."""
-    j, j1, w = _bay(A.rt_res.shape[0], ring_position(A, q, i) / A.rt_bay)
-    return (1.0 - w) * A.rt_res[j, s, a, b] + w * A.rt_res[j1, s, a, b]
-
-
-@njit(cache=True, inline="always")
 def _bay(n, t):
     """Samples (j, j + 1 periodic) and weight of the bay fraction t [-] on n samples."""
     t = (t - math.floor(t)) * n
