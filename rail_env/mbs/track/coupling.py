@@ -61,6 +61,8 @@ def _block(mode_ptr, rail_ptr, rail_mode, phi_ptr, phi, m0, b):
     return k0, nk, ni, rail_mode[i0:i0 + ni], phi[phi_ptr[b]:phi_ptr[b] + 2 * ni * nk].reshape((2 * ni, nk))
 
 
+# Four rail modes at a time: their eight dot products share the loads of q and q̇, and the
+# loop's set-up and reductions are paid once per four (a dot over a block's ≈ 22 modes is short).
 @njit(cache=True, fastmath=_FAST)
 def _coordinates(mode_ptr, rail_ptr, rail_mode, phi_ptr, phi, q, v, m0, rs):
     for b in range(mode_ptr.shape[0] - 1):
@@ -70,15 +72,43 @@ def _coordinates(mode_ptr, rail_ptr, rail_mode, phi_ptr, phi, q, v, m0, rs):
         for rail in range(2):
             rr = rs[RS_R + rail]
             rv = rs[RS_V + rail]
-            for ii in range(ni):
-                p = P[rail * ni + ii]
+            ii = 0
+            while ii + 4 <= ni:
+                p0 = P[rail * ni + ii]
+                p1 = P[rail * ni + ii + 1]
+                p2 = P[rail * ni + ii + 2]
+                p3 = P[rail * ni + ii + 3]
+                q0 = q1 = q2 = q3 = 0.0
+                v0 = v1 = v2 = v3 = 0.0
+                for j in range(nk):
+                    a = qb[j]
+                    c = vb[j]
+                    q0 += p0[j] * a
+                    q1 += p1[j] * a
+                    q2 += p2[j] * a
+                    q3 += p3[j] * a
+                    v0 += p0[j] * c
+                    v1 += p1[j] * c
+                    v2 += p2[j] * c
+                    v3 += p3[j] * c
+                rr[modes[ii]] = q0
+                rr[modes[ii + 1]] = q1
+                rr[modes[ii + 2]] = q2
+                rr[modes[ii + 3]] = q3
+                rv[modes[ii]] = v0
+                rv[modes[ii + 1]] = v1
+                rv[modes[ii + 2]] = v2
+                rv[modes[ii + 3]] = v3
+                ii += 4
+            for i in range(ii, ni):
+                p = P[rail * ni + i]
                 sq = 0.0
                 sv = 0.0
                 for j in range(nk):
                     sq += p[j] * qb[j]
                     sv += p[j] * vb[j]
-                rr[modes[ii]] = sq
-                rv[modes[ii]] = sv
+                rr[modes[i]] = sq
+                rv[modes[i]] = sv
 
 
 @njit(cache=True, inline="always")
@@ -156,11 +186,23 @@ def ring_load(A, rs, i, s, fx, fy, fz, mx):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _rail_loads(h, sv, cv, fx, fy, fz, mx, g):
+def _rail_loads(h, sv, cv, f0, g0, f1, g1):
+    """Both rails' rail-mode loads of one wheelset in one pass (they share the phases and h):
+    f0, f1 the section-frame loads (F_x, F_y, F_z, M_x) on rails 0, 1 into g0, g1."""
+    ax, ay, az, am = f0
+    bx, by, bz, bm = f1
     for i in range(h.shape[1]):
-        g[i] += h[0, i] * sv[i] * fx + (h[1, i] * fy + h[2, i] * fz + h[3, i] * mx) * cv[i]
+        s = h[0, i] * sv[i]
+        c = cv[i]
+        h1 = h[1, i]
+        h2 = h[2, i]
+        h3 = h[3, i]
+        g0[i] += s * ax + (h1 * ay + h2 * az + h3 * am) * c
+        g1[i] += s * bx + (h1 * by + h2 * bz + h3 * bm) * c
 
 
+# Four rail modes per pass over the block's forces: a pass per mode made every update of Qb wait
+# for the previous one's store.
 @njit(cache=True, fastmath=_FAST)
 def _modal_forces(mode_ptr, rail_ptr, rail_mode, phi_ptr, phi, m0, rs, Q):
     for b in range(mode_ptr.shape[0] - 1):
@@ -168,11 +210,32 @@ def _modal_forces(mode_ptr, rail_ptr, rail_mode, phi_ptr, phi, m0, rs, Q):
         Qb = Q[k0:k0 + nk]
         for rail in range(2):
             gr = rs[RS_G + rail]
-            for ii in range(ni):
-                g = gr[modes[ii]]
-                p = P[rail * ni + ii]
+            ii = 0
+            while ii + 4 <= ni:
+                g0 = gr[modes[ii]]
+                g1 = gr[modes[ii + 1]]
+                g2 = gr[modes[ii + 2]]
+                g3 = gr[modes[ii + 3]]
+                p0 = P[rail * ni + ii]
+                p1 = P[rail * ni + ii + 1]
+                p2 = P[rail * ni + ii + 2]
+                p3 = P[rail * ni + ii + 3]
+                for j in range(nk):
+                    Qb[j] += p0[j] * g0 + p1[j] * g1 + p2[j] * g2 + p3[j] * g3
+                ii += 4
+            for i in range(ii, ni):
+                g = gr[modes[i]]
+                p = P[rail * ni + i]
                 for j in range(nk):
                     Qb[j] += p[j] * g
+
+
+@njit(cache=True, inline="always")
+def _section_load(A, rs, j, s):
+    """The load collected at rs[RS_L, j:j + 4] (track frame) on rail s in its section frame."""
+    fx, fy, fz, mx = rs[RS_L, j], rs[RS_L, j + 1], rs[RS_L, j + 2], rs[RS_L, j + 3]
+    ca, sa = A.rt_cos[s], A.rt_sin[s]  # track -> section frame
+    return fx, ca * fy + sa * fz, -sa * fy + ca * fz, mx
 
 
 @njit(cache=True, inline="always")
@@ -187,16 +250,13 @@ def ring_apply(A, rs, q, Q):
         rs[RS_G, i] = 0.0
         rs[RS_G + 1, i] = 0.0
     for i in range(A.wr_ws.shape[0]):
-        row = -1
-        for s in range(2):
-            j = 8 * i + 4 * s
-            fx, fy, fz, mx = rs[RS_L, j], rs[RS_L, j + 1], rs[RS_L, j + 2], rs[RS_L, j + 3]
-            if fx == 0.0 and fy == 0.0 and fz == 0.0 and mx == 0.0:
-                continue
-            if row < 0:
-                row = _phases_of(A, rs, q, i)
-            ca, sa = A.rt_cos[s], A.rt_sin[s]  # track -> section frame
-            _rail_loads(A.rt_head, rs[row], rs[row + 1], fx, ca * fy + sa * fz, -sa * fy + ca * fz, mx, rs[RS_G + s])
+        f0 = _section_load(A, rs, 8 * i, 0)
+        f1 = _section_load(A, rs, 8 * i + 4, 1)
+        if f0[0] == 0.0 and f0[1] == 0.0 and f0[2] == 0.0 and f0[3] == 0.0 and f1[0] == 0.0 and f1[1] == 0.0 \
+                and f1[2] == 0.0 and f1[3] == 0.0:
+            continue
+        row = _phases_of(A, rs, q, i)
+        _rail_loads(A.rt_head, rs[row], rs[row + 1], f0, rs[RS_G], f1, rs[RS_G + 1])
     _modal_forces(A.rt_mode_ptr, A.rt_rail_ptr, A.rt_rail_mode, A.rt_phi_ptr, A.rt_phi, A.rt_dof + 1, rs, Q)
 
 
