@@ -100,6 +100,18 @@ def _branch_gap(tab, n_u, u0, du, u, phl, psl, zrel, k):
 
 
 @njit(cache=True, inline="always")
+def _rolled_u(tab, i, w, k, u, phl):
+    """One fixed-point pass for u' from branch k's point on row (i, w): (Δφ, u' = u + r sin Δφ −
+    L (1 − cos Δφ)). sin Δφ, 1 − cos Δφ to 4th order (|Δφ| < 0.05: relative error < 1e-9);
+    products with the constants' reciprocals, not divisions (the compiler may not rewrite those
+    itself)."""
+    dph = phl - _f(tab, i, w, k, F_ROLL)
+    d2 = dph * dph
+    return dph, (u + dph * (1.0 - d2 * _SIXTH) * _f(tab, i, w, k, F_RADIUS)
+                 - 0.5 * d2 * (1.0 - d2 * _TWELFTH) * _f(tab, i, w, k, F_LEVER))
+
+
+@njit(cache=True, inline="always")
 def _branch_gap_at(tab, n_u, u0, du, i0, w0, u, phl, psl, zrel, k):
     """`_branch_gap` with u's row i0 and weight w0 given (the same for every branch of a wheel:
     `_scan` locates u once, 8 % of the scan)."""
@@ -125,23 +137,16 @@ def _branch_gap_at(tab, n_u, u0, du, i0, w0, u, phl, psl, zrel, k):
                 break
         if kr < 0:
             return False, 0, 0.0, INVALID_GAP
-    # sin Δφ, 1 − cos Δφ to 4th order (|Δφ| < 0.05: relative error < 1e-9); products with the
-    # constants' reciprocals, not divisions (the compiler may not rewrite those itself)
-    dph = phl - _f(tab, i0, w0, kr, F_ROLL)
-    d2 = dph * dph
-    up = (u + dph * (1.0 - d2 * _SIXTH) * _f(tab, i0, w0, kr, F_RADIUS)
-          - 0.5 * d2 * (1.0 - d2 * _TWELFTH) * _f(tab, i0, w0, kr, F_LEVER))
+    dph, up = _rolled_u(tab, i0, w0, kr, u, phl)
     i1, w1 = _locate(n_u, u0, du, up)
     if not _ok(tab, i1, k):
         return False, 0, 0.0, INVALID_GAP
     if abs(dph) >= ROLL_SEARCH:
-        dph = phl - _f(tab, i1, w1, k, F_ROLL)
-        d2 = dph * dph
-        up = (u + dph * (1.0 - d2 * _SIXTH) * _f(tab, i1, w1, k, F_RADIUS)
-              - 0.5 * d2 * (1.0 - d2 * _TWELFTH) * _f(tab, i1, w1, k, F_LEVER))
+        up = _rolled_u(tab, i1, w1, k, u, phl)[1]
         i1, w1 = _locate(n_u, u0, du, up)
         if not _ok(tab, i1, k):
             return False, 0, 0.0, INVALID_GAP
+    # sin Δφ, 1 − cos Δφ to 4th order as in `_rolled_u`
     dph = phl - _f(tab, i1, w1, k, F_ROLL)
     d2 = dph * dph
     gap = (_f(tab, i1, w1, k, F_GAP) + zrel + dph * (1.0 - d2 * _SIXTH) * _f(tab, i1, w1, k, F_LEVER)
